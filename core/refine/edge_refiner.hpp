@@ -1,0 +1,79 @@
+#pragma once
+// Edge-matching refinement (paper §III-C): LiDAR occlusion edges (camera view) against ELSED image
+// segments, point-to-line distance, Huber kernel, Levenberg-Marquardt on se(3) with the left
+// perturbation T <- exp(xi) * T, over many keyframes, with re-association coarse to fine (search radius
+// shrinking; occlusion edges recomputed with the updated estimate at each level). Per-axis sigma from
+// the Gauss-Newton Hessian (cluster-robust, scaled by the residuals), a per-DOF observability figure,
+// and the quality gates (quality_gates.hpp) deciding converged / not_converged.
+//
+// Entry point for the pipeline (E):
+//   refine::RefineResult r = refine::refine_extrinsic(cfg, intrinsics, keyframes, T_init);
+#include "core/pipeline/calibration_result.hpp"
+#include "core/refine/elsed_detector.hpp"
+#include "core/refine/occlusion_edges.hpp"
+#include "core/refine/quality_gates.hpp"
+#include "core/types.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace galibr::refine {
+
+// One keyframe: the camera image and the non-ground LiDAR points (already accumulated over nearby
+// scans with odometry and expressed in THIS keyframe's LiDAR frame, time-aligned to the image).
+struct RefineKeyframe {
+  cv::Mat image;                            // 8-bit gray or BGR, raw (distorted) camera image
+  std::vector<Eigen::Vector3f> points;      // non-ground points, LiDAR frame at the image time
+  std::int64_t stamp_ns = 0;
+};
+
+struct RefineConfig {
+  ElsedConfig elsed;
+  OcclusionEdgeConfig occlusion;
+  QualityGateConfig gates;
+  std::vector<double> search_radii_px{30, 15, 8, 4};  // coarse-to-fine association radii
+  double max_angle_rad = 0.35;       // edge tangent vs segment direction
+  double min_segment_length_px = 20; // shorter ELSED segments are not used
+  double segment_end_margin_px = 3;  // a point may project this far beyond a segment end
+  double huber_fraction = 0.25;      // Huber threshold = max(huber_min_px, fraction * radius)
+  double huber_min_px = 1.0;
+  int iterations_per_level = 10;
+  int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
+  bool check_subsets = true;         // refine two disjoint keyframe halves and compare
+  int min_keyframes = 2;
+};
+
+struct RefineResult {
+  CalibrationStatus status = CalibrationStatus::kNotConverged;
+  ReasonCode reason_code = ReasonCode::kNotEnoughData;
+  std::string reason;
+  Isometry3 T_camera_lidar = Isometry3::Identity();
+  // 1-sigma of the error E = T_est * T_true^-1: translation x y z (m), roll pitch yaw (rad), i.e.
+  // in the axes the paper's error metric (geometry::extrinsic_error) uses.
+  std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};
+  // Per-DOF observability in [0,1]: sqrt(1 - R_i^2) of the normalised Hessian (1 = independent of
+  // the other axes, 0 = not observable). Also the smallest eigenvalue of the normalised Hessian.
+  std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
+  double min_normalised_eigenvalue = 0;
+  QualityFigures figures;
+  int keyframes_used = 0;
+  int levels_run = 0;
+  int iterations = 0;
+  Isometry3 T_half_a = Isometry3::Identity();  // subset check results (when run)
+  Isometry3 T_half_b = Isometry3::Identity();
+  std::map<std::string, double> quality;  // flat figures for CalibrationResult::quality
+};
+
+RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& intrinsics,
+                              const std::vector<RefineKeyframe>& keyframes,
+                              const Isometry3& T_camera_lidar_init);
+
+// Copies status, reason, T, sigma, quality and translation sources into a CalibrationResult.
+void apply_to_result(const RefineResult& refine, CalibrationResult& result);
+
+}  // namespace galibr::refine

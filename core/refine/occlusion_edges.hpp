@@ -1,0 +1,54 @@
+#pragma once
+// LiDAR occlusion edges seen from the CAMERA (paper §III-C, Fig. 5): non-ground points projected with
+// the current extrinsic, z-buffered into a reduced-resolution depth image, and the foreground points
+// whose image neighbours are much farther or empty kept as edge points. This finds the silhouette the
+// camera sees, not the LiDAR's own depth discontinuities.
+#include "core/types.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace galibr::refine {
+
+struct OcclusionEdgeConfig {
+  int cell_px = 2;               // depth image cell size (pixels per cell side)
+  double min_depth_m = 1.0;      // camera-frame depth range kept
+  double max_depth_m = 60.0;
+  int search_cells = 4;          // how far (cells) along each of 8 directions to look for a neighbour
+  double jump_ratio = 0.10;      // background farther than depth*(1+ratio) + jump_min_m ...
+  double jump_min_m = 0.5;       // ... counts as an occlusion jump
+  bool empty_is_background = true;  // no return within search_cells counts as background (sky, far)
+  int min_background_directions = 1;
+  int direction_window_cells = 2;  // half-size of the window for the local edge direction (PCA)
+  int border_cells = 2;          // ignore edges this close to the image border
+};
+
+struct OcclusionEdgePoint {
+  Eigen::Vector3f p_lidar = Eigen::Vector3f::Zero();  // the foreground point, LiDAR frame
+  Eigen::Vector2f pixel = Eigen::Vector2f::Zero();    // projection with the extrinsic used
+  Eigen::Vector2f tangent = Eigen::Vector2f::UnitX(); // local silhouette direction in the image
+  Eigen::Vector2f normal = Eigen::Vector2f::UnitY();  // towards the background
+  float depth = 0;                                    // camera-frame z (m)
+  bool tangent_valid = false;  // false when the local silhouette has no clear direction
+};
+
+// Reusable extractor (depth image buffers kept between calls).
+class OcclusionEdgeExtractor {
+ public:
+  explicit OcclusionEdgeExtractor(const OcclusionEdgeConfig& config = {}) : config_(config) {}
+  // Pinhole projection (distortion is handled on the image side by the refiner).
+  void extract(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
+               const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out);
+  const OcclusionEdgeConfig& config() const { return config_; }
+
+ private:
+  OcclusionEdgeConfig config_;
+  int gw_ = 0, gh_ = 0;
+  std::vector<float> depth_;      // per cell, +inf when empty
+  std::vector<int> index_;        // point index of the nearest point per cell, -1 when empty
+  std::vector<unsigned char> edge_;
+  std::vector<Eigen::Vector2f> normal_;
+};
+
+}  // namespace galibr::refine

@@ -1,0 +1,48 @@
+#pragma once
+// Honest convergence: a refinement is reported converged only when every gate passes; otherwise the
+// first failing gate gives the reason code and a human-readable reason.
+#include "core/pipeline/calibration_result.hpp"
+
+#include <array>
+#include <string>
+
+namespace galibr::refine {
+
+struct QualityGateConfig {
+  int min_edge_points = 300;          // associated edge points (all keyframes, final level)
+  int min_segments = 12;              // distinct image segments used
+  double min_inlier_ratio = 0.35;     // associated / projected edge points at the final level
+  double max_residual_px = 1.5;       // RMS point-to-line distance of inliers (px)
+  double max_sigma_translation_m = 0.02;
+  double max_sigma_rotation_rad = 0.2 * 3.14159265358979323846 / 180.0;
+  double min_observability = 0.05;    // per-DOF figure in [0,1] (see RefineResult::observability)
+  double max_subset_translation_m = 0.03;  // two disjoint keyframe halves must agree within these
+  double max_subset_rotation_rad = 0.3 * 3.14159265358979323846 / 180.0;
+  bool require_subset_check = true;   // not converged when the halves cannot be compared
+};
+
+// The figures the gates look at (filled by the refiner).
+struct QualityFigures {
+  int edge_points = 0;           // projected occlusion edge points at the final level
+  int inliers = 0;               // associated within the final radius
+  int segments_used = 0;
+  double inlier_ratio = 0;
+  double residual_px = -1;       // RMS of inlier residuals
+  std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};   // x y z (m), roll pitch yaw (rad)
+  std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
+  bool hessian_ok = false;       // finite and positive definite
+  bool subset_checked = false;
+  double subset_translation_m = -1;  // disagreement between the halves
+  double subset_rotation_rad = -1;
+  bool subset_halves_ok = false;     // each half itself had enough edges
+};
+
+struct GateVerdict {
+  CalibrationStatus status = CalibrationStatus::kNotConverged;
+  ReasonCode reason_code = ReasonCode::kNotEnoughData;
+  std::string reason;
+};
+
+GateVerdict evaluate_gates(const QualityGateConfig& config, const QualityFigures& figures);
+
+}  // namespace galibr::refine
