@@ -42,7 +42,13 @@ ThreadReport apply_thread_config(const ThreadConfig& config) {
     } else {
       report.sched_errno = rc;
     }
-  } else if (config.nice != 0) {
+  } else {
+    // Lowering to SCHED_OTHER is always permitted (undoes an earlier FIFO setting).
+    sched_param param{};
+    param.sched_priority = 0;
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+  }
+  if (config.policy == SchedPolicy::kOther && config.nice != 0) {
     const pid_t tid = static_cast<pid_t>(syscall(SYS_gettid));
     if (setpriority(PRIO_PROCESS, static_cast<id_t>(tid), config.nice) == 0) {
       report.nice_applied = true;
@@ -95,6 +101,16 @@ MemoryLockReport lock_memory() {
                   std::strerror(report.error));
   }
   return report;
+}
+
+void unlock_memory() { munlockall(); }
+
+void allow_all_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  for (long i = 0; i < n && i < CPU_SETSIZE; ++i) CPU_SET(static_cast<int>(i), &set);
+  pthread_setaffinity_np(pthread_self(), sizeof set, &set);
 }
 
 int available_cpus() {

@@ -40,10 +40,16 @@ struct MemoryLockReport {
 // mlockall(MCL_CURRENT | MCL_FUTURE); on failure reports why and leaves memory unlocked.
 MemoryLockReport lock_memory();
 
+// munlockall (for tests and orderly shutdown).
+void unlock_memory();
+
 // Writes `bytes` of the current stack once so its pages are resident before the loop starts.
 void prefault_stack(std::size_t bytes);
 
-// Number of CPUs this process may run on (sched_getaffinity), >= 1.
+// Lets the calling thread run on every online CPU again (undoes a pin).
+void allow_all_cpus();
+
+// Number of CPUs the calling thread may run on (sched_getaffinity), >= 1.
 int available_cpus();
 
 }  // namespace galibr::rt
