@@ -17,8 +17,22 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace galibr {
+
+// The LiDAR front end's output for one scan, as the calibrator keeps it. add_scan() produces it
+// with the built-in LiDAR stage (core/gpinit/lidar_frontend); add_lidar_sample() accepts it from
+// a LiDAR stage that runs elsewhere (tests, external odometry).
+struct LidarGroundSample {
+  std::int64_t stamp_ns = 0;                 // time of T_world_lidar and of the points
+  Isometry3 T_world_lidar = Isometry3::Identity();
+  bool plane_ok = false;
+  Vec3 normal = Vec3::UnitZ();               // ground plane n.x + d = 0, LiDAR frame, n up
+  double d = 0;                              // LiDAR height above the plane
+  std::vector<Eigen::Vector3f> ground;       // ground points (subsampled), LiDAR frame
+  std::vector<Eigen::Vector3f> non_ground;   // non-ground points (subsampled), for refinement
+};
 
 enum class CalibratorState {
   kIdle,                 // nothing received yet
@@ -41,6 +55,15 @@ struct CalibratorProgress {
   std::string phase;           // human-readable phase for progress output
 };
 
+// One camera keyframe of the metric camera trajectory (see Calibrator::camera_trajectory()).
+struct CameraTrajectoryPose {
+  std::int64_t stamp_ns = 0;
+  std::uint32_t frame_index = 0;
+  int segment = 0;       // SfM scale segment
+  bool scaled = false;   // false: no metric scale for its segment (pose chained by LiDAR motion)
+  Isometry3 T_world_camera = Isometry3::Identity();  // world = first keyframe's camera frame
+};
+
 class Calibrator {
  public:
   Calibrator(const CalibratorConfig& config, const CameraIntrinsics& intrinsics);
@@ -50,6 +73,8 @@ class Calibrator {
 
   void add_scan(const LidarScan& scan);
   void add_frame(const CameraFrame& frame);
+  // Alternative to add_scan() when the LiDAR stage runs outside (one sample per scan, in order).
+  void add_lidar_sample(const LidarGroundSample& sample);
   void step();
   CalibrationResult finish();
   void reset();
@@ -57,6 +82,9 @@ class Calibrator {
   CalibratorState state() const;
   CalibratorProgress progress() const;
   const CalibrationResult& result() const;
+  // Metric camera trajectory of the keyframes seen so far (SfM scaled by the LiDAR odometry over the
+  // same intervals; SfM segments chained by the LiDAR motion through the current extrinsic).
+  std::vector<CameraTrajectoryPose> camera_trajectory() const;
 
  private:
   struct Impl;

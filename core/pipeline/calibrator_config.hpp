@@ -2,13 +2,46 @@
 // Configuration of the whole calibrator as plain structs, one per stage. Loaded from config/*.yaml
 // by drivers/io/config_loader.* ; defaults are sensible for both the quadruped and KITTI rigs.
 // Stages own their config struct in their own header and it is aggregated here.
+#include "core/camera/monocular_sfm.hpp"
+#include "core/gpinit/camera_ground.hpp"
+#include "core/gpinit/initial_extrinsic.hpp"
+#include "core/refine/edge_refiner.hpp"
+
 namespace galibr {
+
+// GP-init's own gates: a GP-init-only result is `converged` only when all of them pass.
+struct GpInitGateConfig {
+  double max_sigma_roll_pitch_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  double max_sigma_yaw_rad = 1.0 * 3.14159265358979323846 / 180.0;
+  double max_sigma_translation_m = 0.03;  // every axis; x/y without turns fail this honestly
+};
+
+struct CalibratorPipelineConfig {
+  int min_keyframes = 12;            // ready keyframes (both sensors) before GP-init is tried
+  int window_keyframes = 8;          // paper's window: this many consecutive keyframes ...
+  double window_max_mean_dot = 0.05; // ... with camera planes and mean |v^c · n^c| below this
+  int rerun_every_keyframes = 10;    // online: re-run GP-init after this many new keyframes
+  double collapse_ratio = 0.3;       // SfM step vs LiDAR step: |ratio / median - 1| above = collapse
+  double min_travel_m = 0.5;         // less LiDAR travel = standing still
+  double pure_rotation_rad = 0.17;   // turned at least this much without travelling = pure rotation
+  int lidar_ground_points = 3000;    // LiDAR ground points kept per scan (subsample)
+  int max_lidar_samples = 4000;      // LiDAR history kept (per-scan samples)
+  // Refinement keyframes (images + accumulated non-ground LiDAR) handed to core/refine.
+  int max_refine_keyframes = 16;
+  double refine_accumulate_s = 0.3;  // accumulate non-ground scans within ± this of the image
+  int refine_points_per_scan = 20000;
+};
 
 struct CalibratorConfig {
   // Which stage to stop after: "gp-init" or "refine".
   const char* stop_after = "refine";
-  // Stages add their own members here as they land, e.g.
-  //   lidar::OdometryConfig odometry; lidar::TravelConfig travel; gpinit::WindowConfig lidar_window; ...
+  camera::SfmConfig sfm;
+  gpinit::CameraGroundConfig camera_ground;
+  gpinit::InitialExtrinsicConfig initial_extrinsic;
+  GpInitGateConfig gpinit_gates;
+  CalibratorPipelineConfig pipeline;
+  refine::RefineConfig refine;
+  // LiDAR stage configs (core/lidar, D) are added here when they land.
 };
 
 }  // namespace galibr

@@ -1,0 +1,344 @@
+#include "core/gpinit/initial_extrinsic.hpp"
+
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/hand_eye.hpp"
+#include "core/gpinit/wahba.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace galibr::gpinit {
+
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+Vec3 robust_mean_direction(const std::vector<Vec3>& dirs) {
+  Vec3 m;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> c;
+    for (const auto& d : dirs) c.push_back(d(a));
+    m(a) = median_of(c);
+  }
+  return m.normalized();
+}
+
+double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+
+// Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame).
+bool local_plane(const GpKeyframe& kf, const std::vector<Vec3>& cam_pts_l, double radius, int min_pts,
+                 Vec3* n, double* d) {
+  if (kf.lidar_ground.empty() || cam_pts_l.empty()) return false;
+  const Vec3 up = kf.n_l;
+  std::vector<const Vec3*> sel;
+  const double r2 = radius * radius;
+  for (const auto& q : kf.lidar_ground) {
+    for (const auto& x : cam_pts_l) {
+      Vec3 dv = q - x;
+      dv -= dv.dot(up) * up;
+      if (dv.squaredNorm() < r2) { sel.push_back(&q); break; }
+    }
+  }
+  if (static_cast<int>(sel.size()) < min_pts) return false;
+  Vec3 mean = Vec3::Zero();
+  for (auto* q : sel) mean += *q;
+  mean /= sel.size();
+  Mat3 C = Mat3::Zero();
+  for (auto* q : sel) C += (*q - mean) * (*q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Mat3> es(C);
+  Vec3 nn = es.eigenvectors().col(0);
+  if (nn.dot(up) < 0) nn = -nn;
+  if (angle(nn, up) > 0.35) return false;  // not a ground patch
+  *n = nn;
+  *d = -nn.dot(mean);
+  return true;
+}
+
+}  // namespace
+
+Isometry3 ground_pose(const Vec3& normal, double height, const Vec3& motion) {
+  const Vec3 z = normal.normalized();
+  Vec3 x = motion - motion.dot(z) * z;
+  if (x.norm() < 1e-9) x = (std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()) - z * z.x();
+  x.normalize();
+  const Vec3 y = z.cross(x);
+  Mat3 R_s_g;
+  R_s_g.col(0) = x;
+  R_s_g.col(1) = y;
+  R_s_g.col(2) = z;
+  Isometry3 T = Isometry3::Identity();
+  T.linear() = R_s_g.transpose();
+  T.translation() = Vec3(0, 0, height);
+  return T;
+}
+
+Isometry3 combine_ground_poses(const Isometry3& T_ground_lidar, const Isometry3& T_ground_camera) {
+  return T_ground_camera.inverse() * T_ground_lidar;
+}
+
+InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg) {
+  InitialExtrinsic out;
+  const int n = static_cast<int>(kfs.size());
+  out.plane_kept.assign(n, false);
+  // Motions between consecutive keyframes of one SfM segment.
+  struct Motion {
+    RelativeMotion m;
+    bool kept = true;
+    double sigma_m = 0.01;
+  };
+  std::vector<Motion> motions;
+  for (int k = 0; k + 1 < n; ++k) {
+    if (kfs[k].segment != kfs[k + 1].segment) continue;
+    Motion mo;
+    const Isometry3 dl = kfs[k].T_world_lidar.inverse() * kfs[k + 1].T_world_lidar;
+    const Isometry3 dc = kfs[k].T_world_camera.inverse() * kfs[k + 1].T_world_camera;
+    mo.m = RelativeMotion{dl.linear(), dl.translation(), dc.linear(), dc.translation()};
+    if (dl.translation().norm() < cfg.min_step_m || dc.translation().norm() < 1e-6) continue;
+    mo.sigma_m = cfg.step_sigma_m + cfg.step_sigma_rel * dl.translation().norm();
+    motions.push_back(mo);
+  }
+  // Planes: consensus on the camera normals first (wrong planes are tens of degrees off).
+  std::vector<int> planes;
+  for (int k = 0; k < n; ++k)
+    if (kfs[k].camera_plane_ok && kfs[k].lidar_plane_ok) planes.push_back(k);
+  if (!planes.empty()) {
+    std::vector<Vec3> nc;
+    for (int k : planes) nc.push_back(kfs[k].n_c);
+    Vec3 center = robust_mean_direction(nc);
+    for (int pass = 0; pass < 2; ++pass) {
+      Vec3 acc = Vec3::Zero();
+      for (int k : planes)
+        if (angle(kfs[k].n_c, center) < cfg.consensus_rad) acc += kfs[k].n_c;
+      if (acc.norm() > 0) center = acc.normalized();
+    }
+    for (int k : planes) out.plane_kept[k] = angle(kfs[k].n_c, center) < cfg.consensus_rad;
+  }
+  auto count_planes = [&] { return static_cast<int>(std::count(out.plane_kept.begin(), out.plane_kept.end(), true)); };
+  out.max_turn_rad = 0;
+  for (const auto& mo : motions) out.max_turn_rad = std::max(out.max_turn_rad, geometry::so3_log(mo.m.R_l).norm());
+
+  double sig_n = cfg.normal_sigma_rad, sig_v = cfg.motion_sigma_rad;
+  Vec3 t_l_c = Vec3::Zero();
+  double scale = 1.0;
+  Mat3 R = Mat3::Identity();
+  WahbaResult wr;
+  Eigen::Matrix4d cov_x = Eigen::Matrix4d::Identity();
+  Eigen::Matrix3d info_ground = Eigen::Matrix3d::Zero(), info_he = Eigen::Matrix3d::Zero();
+  double sig_g = 0.02;
+  int ground_rows = 0;
+  for (int iter = 0; iter < cfg.iterations; ++iter) {
+    // --- rotation ---
+    std::vector<DirectionPair> pairs;
+    for (int k = 0; k < n; ++k)
+      if (out.plane_kept[k]) pairs.push_back(DirectionPair{kfs[k].n_l, kfs[k].n_c, sig_n});
+    for (const auto& mo : motions)
+      if (mo.kept) {
+        RelativeMotion m = mo.m;
+        m.p_c *= scale;
+        pairs.push_back(motion_direction_pair(m, t_l_c, sig_v));
+      }
+    std::vector<RelativeMotion> kept_m;
+    for (const auto& mo : motions)
+      if (mo.kept) kept_m.push_back(mo.m);
+    const auto axes = rotation_axis_pairs(kept_m, cfg.min_turn_rad, cfg.axis_sigma_rad_at_1rad);
+    out.turns_used = static_cast<int>(axes.size());
+    pairs.insert(pairs.end(), axes.begin(), axes.end());
+    if (count_planes() < cfg.min_planes) {
+      out.reason_code = ReasonCode::kNoCameraGround;
+      out.reason = "camera ground plane consistent in only " + std::to_string(count_planes()) + " keyframes (need " +
+                   std::to_string(cfg.min_planes) + ")";
+      return out;
+    }
+    if (std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.kept; }) < cfg.min_motions) {
+      out.reason_code = ReasonCode::kNotEnoughData;
+      out.reason = "too few keyframe motions with both sensors (" + std::to_string(motions.size()) + ")";
+      return out;
+    }
+    wr = solve_wahba(pairs);
+    if (!wr.ok) {
+      out.reason_code = ReasonCode::kDegenerateDirection;
+      out.reason = "ground normal and motion directions do not fix the rotation";
+      return out;
+    }
+    R = wr.R;
+    // --- consensus on residuals, sigma re-estimation ---
+    std::vector<double> rn, rv;
+    for (int k = 0; k < n; ++k)
+      if (kfs[k].camera_plane_ok && kfs[k].lidar_plane_ok && iter > 0)
+        rn.push_back(angle(R * kfs[k].n_l, kfs[k].n_c));
+    for (const auto& mo : motions) {
+      RelativeMotion m = mo.m;
+      m.p_c *= scale;
+      rv.push_back(residual_angle(R, motion_direction_pair(m, t_l_c, 1)));
+    }
+    if (iter > 0) {
+      std::vector<double> kept_rn;
+      for (int k = 0; k < n; ++k)
+        if (out.plane_kept[k]) kept_rn.push_back(angle(R * kfs[k].n_l, kfs[k].n_c));
+      const double s = std::max(1.4826 * median_of(kept_rn), 0.1 * cfg.reject_floor_rad);
+      const double thr = std::max(cfg.reject_sigmas * s, cfg.reject_floor_rad);
+      for (int k = 0; k < n; ++k)
+        if (out.plane_kept[k] && angle(R * kfs[k].n_l, kfs[k].n_c) > thr) out.plane_kept[k] = false;
+      double s2 = 0;
+      int c = 0;
+      for (int k = 0; k < n; ++k)
+        if (out.plane_kept[k]) { s2 += std::pow(angle(R * kfs[k].n_l, kfs[k].n_c), 2); ++c; }
+      if (c > 1) sig_n = std::max(std::sqrt(s2 / (c - 1)), 1e-4);
+    }
+    {
+      const double s = std::max(1.4826 * median_of(rv), 1e-4);
+      const double thr = std::max(cfg.reject_sigmas * s, cfg.reject_floor_rad);
+      double s2 = 0;
+      int c = 0;
+      for (std::size_t i = 0; i < motions.size(); ++i) {
+        motions[i].kept = rv[i] <= thr;
+        if (motions[i].kept) { s2 += rv[i] * rv[i]; ++c; }
+      }
+      if (c > 1) sig_v = std::max(std::sqrt(s2 / (c - 1)), 1e-4);
+    }
+    // --- translation and scale: x = [t_l_c, scale] ---
+    Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d g = Eigen::Vector4d::Zero();
+    info_ground.setZero();
+    info_he.setZero();
+    const Mat3 R_l_c = R.transpose();
+    struct Row {
+      Eigen::Vector4d a;
+      double b;
+      double sigma;
+      bool ground;
+    };
+    std::vector<Row> rows;
+    for (int k = 0; k < n; ++k) {
+      if (!out.plane_kept[k] || kfs[k].camera_ground.empty()) continue;
+      std::vector<Vec3> pl;
+      pl.reserve(kfs[k].camera_ground.size());
+      Vec3 mean_c = Vec3::Zero();
+      for (const auto& p : kfs[k].camera_ground) {
+        pl.push_back(R_l_c * (scale * p) + t_l_c);
+        mean_c += p;
+      }
+      mean_c /= kfs[k].camera_ground.size();
+      Vec3 nl = kfs[k].n_l;
+      double dl = kfs[k].d_l;
+      local_plane(kfs[k], pl, cfg.local_radius_m, cfg.min_local_points, &nl, &dl);
+      Row r;
+      r.a.head<3>() = nl;
+      r.a(3) = nl.dot(R_l_c * mean_c);
+      r.b = -dl;
+      r.sigma = sig_g;
+      r.ground = true;
+      rows.push_back(r);
+    }
+    ground_rows = static_cast<int>(rows.size());
+    for (const auto& mo : motions) {
+      if (!mo.kept) continue;
+      Eigen::Matrix<double, 3, 4> A;
+      Vec3 b;
+      lever_arm_rows(mo.m, R, &A, &b);
+      for (int i = 0; i < 3; ++i) rows.push_back(Row{A.row(i).transpose(), b(i), mo.sigma_m, false});
+    }
+    // IRLS with Huber on the standardised residuals; the ground sigma is re-estimated.
+    Eigen::Vector4d x;
+    x << t_l_c, scale;
+    for (int irls = 0; irls < 4; ++irls) {
+      H.setZero();
+      g.setZero();
+      for (const auto& r : rows) {
+        const double s = r.ground ? sig_g : r.sigma;
+        const double e = (r.a.dot(x) - r.b) / s;
+        const double w = (std::abs(e) <= 2.0 ? 1.0 : 2.0 / std::abs(e)) / (s * s);
+        H += w * r.a * r.a.transpose();
+        g += w * r.a * r.b;
+      }
+      for (int i = 0; i < 3; ++i) H(i, i) += 1.0 / (cfg.prior_sigma_m * cfg.prior_sigma_m);
+      H(3, 3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
+      g(3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
+      x = H.ldlt().solve(g);
+      std::vector<double> eg;
+      for (const auto& r : rows)
+        if (r.ground) eg.push_back(std::abs(r.a.dot(x) - r.b));
+      if (eg.size() > 2) sig_g = std::max(1.4826 * median_of(eg), 0.003);
+    }
+    t_l_c = x.head<3>();
+    scale = x(3);
+    // Information per source (t part) and posterior covariance, inflated by the residual scatter
+    // of the motion rows and the keyframe correlation.
+    double chi2 = 0;
+    int nm = 0;
+    for (const auto& r : rows) {
+      const double s = r.ground ? sig_g : r.sigma;
+      const Eigen::Vector3d a3 = r.a.head<3>();
+      (r.ground ? info_ground : info_he) += a3 * a3.transpose() / (s * s);
+      if (!r.ground) { chi2 += std::pow((r.a.dot(x) - r.b) / s, 2); ++nm; }
+    }
+    const double mscale = nm > 4 ? std::max(1.0, chi2 / (nm - 4)) : 1.0;
+    info_he /= mscale;
+    Eigen::Matrix4d Hs = Eigen::Matrix4d::Zero();
+    for (const auto& r : rows) {
+      const double s = r.ground ? sig_g : r.sigma * std::sqrt(mscale);
+      Hs += r.a * r.a.transpose() / (s * s);
+    }
+    for (int i = 0; i < 3; ++i) Hs(i, i) += 1.0 / (cfg.prior_sigma_m * cfg.prior_sigma_m);
+    Hs(3, 3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
+    cov_x = Hs.inverse() * cfg.keyframe_correlation;
+  }
+  out.planes_used = count_planes();
+  out.planes_rejected = static_cast<int>(std::count_if(kfs.begin(), kfs.end(), [](const GpKeyframe& k) {
+                          return k.camera_plane_ok && k.lidar_plane_ok;
+                        })) - out.planes_used;
+  out.motions_used = static_cast<int>(std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.kept; }));
+  out.scale_correction = scale;
+  out.T_camera_lidar.linear() = R;
+  out.T_camera_lidar.translation() = -R * t_l_c;
+  // Sigmas in the camera axes (the error metric's axes).
+  const Mat3 cov_t = R * cov_x.topLeftCorner<3, 3>() * R.transpose();
+  const Mat3 cov_r = wr.covariance * cfg.keyframe_correlation;
+  for (int i = 0; i < 3; ++i) {
+    out.sigma[i] = std::sqrt(std::max(0.0, cov_t(i, i)));
+    out.sigma[3 + i] = std::sqrt(std::max(0.0, cov_r(i, i)));
+  }
+  const Mat3 ig = R * info_ground * R.transpose(), ih = R * info_he * R.transpose();
+  for (int i = 0; i < 3; ++i) {
+    if (out.sigma[i] > cfg.observed_sigma_m) { out.translation_source[i] = "none"; continue; }
+    const double a = ig(i, i), b = ih(i, i);
+    if (a > 0.3 * (a + b) && b > 0.3 * (a + b)) out.translation_source[i] = "ground+hand-eye";
+    else out.translation_source[i] = a >= b ? "ground" : "hand-eye";
+  }
+  // Window-mean ground poses of both sensors (the paper's T_g^l, T_g^c), for reporting.
+  Vec3 nl = Vec3::Zero(), nc = Vec3::Zero(), vl = Vec3::Zero(), vc = Vec3::Zero();
+  double hl = 0, hc = 0;
+  for (int k = 0; k < n; ++k)
+    if (out.plane_kept[k]) { nl += kfs[k].n_l; nc += kfs[k].n_c; hl += kfs[k].d_l; hc += kfs[k].d_c * scale; }
+  for (const auto& mo : motions)
+    if (mo.kept) { vl += mo.m.p_l.normalized(); vc += mo.m.p_c.normalized(); }
+  if (out.planes_used > 0) {
+    out.T_ground_lidar = ground_pose(nl.normalized(), hl / out.planes_used, vl);
+    out.T_ground_camera = ground_pose(nc.normalized(), hc / out.planes_used, vc);
+  }
+  out.quality["gpinit_planes_used"] = out.planes_used;
+  out.quality["gpinit_planes_rejected"] = out.planes_rejected;
+  out.quality["gpinit_motions_used"] = out.motions_used;
+  out.quality["gpinit_turns_used"] = out.turns_used;
+  out.quality["gpinit_max_turn_deg"] = geometry::rad2deg(out.max_turn_rad);
+  out.quality["gpinit_normal_sigma_deg"] = geometry::rad2deg(sig_n);
+  out.quality["gpinit_motion_sigma_deg"] = geometry::rad2deg(sig_v);
+  out.quality["gpinit_ground_sigma_m"] = sig_g;
+  out.quality["gpinit_ground_rows"] = ground_rows;
+  out.quality["gpinit_scale_correction"] = scale;
+  out.quality["gpinit_lidar_height_m"] = out.planes_used ? hl / out.planes_used : -1;
+  out.quality["gpinit_camera_height_m"] = out.planes_used ? hc / out.planes_used : -1;
+  out.ok = true;
+  out.reason_code = ReasonCode::kNone;
+  out.reason = "GP-init from " + std::to_string(out.planes_used) + " ground planes, " +
+               std::to_string(out.motions_used) + " motions, " + std::to_string(out.turns_used) + " turns";
+  return out;
+}
+
+}  // namespace galibr::gpinit

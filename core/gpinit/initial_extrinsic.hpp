@@ -1,0 +1,94 @@
+#pragma once
+// GP-init, combined (paper §III-C, generalised to a window): the initial T_camera_lidar from
+// the ground planes and motions both sensors observed at the same keyframe times.
+//   - rotation: Wahba over paired directions - ground normals n^l <-> n^c, motion directions
+//     v^l <-> v^c with the lever-arm term removed, and rotation axes of turns (hand-eye);
+//     consensus over keyframes rejects wrong camera planes (vehicle sides, rocks) and bad steps;
+//   - translation: linear least squares in [t_lidar_camera, camera scale correction] from
+//     (a) the camera's own ground points compared with the LiDAR ground where the camera sees
+//     it (one row per keyframe: the local LiDAR plane under the camera's ground points),
+//     (b) hand-eye rows on every motion (informative along the lever arm only when turning),
+//     (c) a weak zero prior, so unobservable axes come out 0 with a large sigma;
+//   - sigma from the residual scatter, inflated for the correlation between keyframes.
+// The paper's two-pose form is kept as ground_pose() / combine_ground_poses().
+#include "core/pipeline/calibration_result.hpp"
+#include "core/types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace galibr::gpinit {
+
+// Everything GP-init needs about one camera keyframe and the LiDAR at the same time.
+struct GpKeyframe {
+  std::int64_t stamp_ns = 0;
+  // LiDAR side (odometry pose interpolated at the keyframe time; plane in that LiDAR frame).
+  Isometry3 T_world_lidar = Isometry3::Identity();
+  bool lidar_plane_ok = false;
+  Vec3 n_l = Vec3::UnitZ();   // unit, up; n·x + d = 0
+  double d_l = 0;             // LiDAR height above its ground plane
+  std::vector<Vec3> lidar_ground;  // LiDAR ground points (subsampled), LiDAR frame at this time
+  // Camera side (SfM, already metric).
+  int segment = 0;
+  Isometry3 T_world_camera = Isometry3::Identity();
+  bool camera_plane_ok = false;
+  Vec3 n_c = -Vec3::UnitY();
+  double d_c = 0;
+  std::vector<Vec3> camera_ground;  // inliers of the camera plane, camera frame, metric
+};
+
+struct InitialExtrinsicConfig {
+  double normal_sigma_rad = 0.015;       // starting sigmas (re-estimated from the residuals)
+  double motion_sigma_rad = 0.03;
+  double axis_sigma_rad_at_1rad = 0.002; // rotation-axis sigma x turn angle
+  double min_turn_rad = 0.05;            // a motion counts as a turn above this
+  double min_step_m = 0.05;              // shorter LiDAR steps give no direction
+  double consensus_rad = 0.14;           // first pass: camera normals this far off the median are out
+  double reject_sigmas = 3.0;            // later passes: residual > max(k·sigma, floor) is out
+  double reject_floor_rad = 0.01;
+  double local_radius_m = 1.0;           // LiDAR ground near the camera's ground points
+  int min_local_points = 10;
+  double step_sigma_m = 0.01;            // hand-eye rows: sigma = step_sigma + step_sigma_rel·|p_l|
+  double step_sigma_rel = 0.02;
+  double prior_sigma_m = 2.0;            // zero prior on the lever arm
+  double scale_prior_sigma = 0.2;        // prior on the camera scale correction (1)
+  double keyframe_correlation = 3.0;     // a point is seen by several keyframes: inflate variances
+  double observed_sigma_m = 0.1;         // an axis with a larger sigma is reported as source "none"
+  int min_planes = 6;
+  int min_motions = 5;
+  int iterations = 4;
+};
+
+struct InitialExtrinsic {
+  bool ok = false;
+  ReasonCode reason_code = ReasonCode::kNotEnoughData;
+  std::string reason;
+  Isometry3 T_camera_lidar = Isometry3::Identity();
+  // 1-sigma: translation x y z (m, camera axes), roll pitch yaw (rad) of E = T_est * T_true^-1.
+  std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};
+  std::array<std::string, 3> translation_source{{"none", "none", "none"}};
+  double scale_correction = 1;  // multiply the camera metric by this
+  int planes_used = 0, planes_rejected = 0, motions_used = 0, turns_used = 0;
+  double max_turn_rad = 0;
+  Isometry3 T_ground_lidar = Isometry3::Identity();   // window means, paper's T_g^l and T_g^c
+  Isometry3 T_ground_camera = Isometry3::Identity();
+  std::vector<bool> plane_kept;  // per input keyframe
+  std::map<std::string, double> quality;
+};
+
+InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& keyframes,
+                                         const InitialExtrinsicConfig& config = {});
+
+// T_ground_sensor of a sensor whose ground plane has unit up-normal `normal` and height `height`
+// in its frame, moving along `motion` (ground frame: z = normal, x = motion projected on the
+// plane, origin on the plane below the sensor).
+Isometry3 ground_pose(const Vec3& normal, double height, const Vec3& motion);
+
+// Paper §III-C: T_camera_lidar = (T_ground_camera)^-1 * T_ground_lidar. Horizontal offsets are
+// not observable this way (both ground origins sit below their sensors).
+Isometry3 combine_ground_poses(const Isometry3& T_ground_lidar, const Isometry3& T_ground_camera);
+
+}  // namespace galibr::gpinit

@@ -1,0 +1,566 @@
+#include "core/pipeline/calibrator.hpp"
+
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/ground_window.hpp"
+#include "core/gpinit/lidar_frontend.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+
+namespace galibr {
+
+const char* to_string(CalibratorState state) {
+  switch (state) {
+    case CalibratorState::kIdle: return "idle";
+    case CalibratorState::kCollecting: return "collecting";
+    case CalibratorState::kWaitingForAlignment: return "waiting_for_alignment";
+    case CalibratorState::kRefining: return "refining";
+    case CalibratorState::kConverged: return "converged";
+    case CalibratorState::kNotConverged: return "not_converged";
+    case CalibratorState::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+Isometry3 interpolate(const Isometry3& a, const Isometry3& b, double u) {
+  Isometry3 T = Isometry3::Identity();
+  const Eigen::Quaterniond qa(a.linear()), qb(b.linear());
+  T.linear() = qa.slerp(u, qb).toRotationMatrix();
+  T.translation() = (1 - u) * a.translation() + u * b.translation();
+  return T;
+}
+
+template <class V>
+void subsample_into(const V& in, std::size_t cap, V* out) {
+  out->clear();
+  if (in.empty()) return;
+  const std::size_t stride = std::max<std::size_t>(1, (in.size() + cap - 1) / cap);
+  for (std::size_t i = 0; i < in.size(); i += stride) out->push_back(in[i]);
+}
+
+}  // namespace
+
+struct Calibrator::Impl {
+  // A camera keyframe whose LiDAR data is known (pose interpolated, ground from the nearest scan).
+  struct ReadyKeyframe {
+    camera::FinalKeyframe kf;
+    Isometry3 T_world_lidar = Isometry3::Identity();
+    bool lidar_plane_ok = false;
+    Vec3 n_l = Vec3::UnitZ();
+    double d_l = 0;
+    std::vector<Vec3> lidar_ground;
+    int scale_segment = 0;      // SfM segment, split where a step collapsed
+    double step_ratio = -1;     // LiDAR step / SfM step from the previous keyframe (same segment)
+  };
+  struct RefineCandidate {
+    std::int64_t stamp_ns = 0;
+    cv::Mat image;
+    std::vector<Eigen::Vector3f> points;  // non-ground, LiDAR frame at the image time
+  };
+  struct KeyframeImage {
+    std::int64_t stamp_ns = 0;
+    cv::Mat image;
+  };
+
+  CalibratorConfig cfg;
+  CameraIntrinsics intrinsics;
+  std::unique_ptr<camera::MonocularSfm> sfm;
+  std::unique_ptr<gpinit::LidarFrontend> lidar;
+  std::deque<LidarGroundSample> samples;
+  std::deque<camera::FinalKeyframe> pending;
+  std::vector<ReadyKeyframe> ready;
+  std::map<std::uint32_t, KeyframeImage> window_images;
+  std::vector<RefineCandidate> refine_candidates;
+  int refine_stride = 1;
+  CalibratorState state = CalibratorState::kIdle;
+  CalibratorProgress prog;
+  CalibrationResult result;
+  int ready_at_last_run = 0;
+  int scale_segments = 0;
+  int collapses = 0;
+  int last_sfm_segment = -1;
+  double lidar_travel = 0, lidar_rotation = 0;
+  bool have_gp = false;
+  gpinit::InitialExtrinsic gp;
+  bool done = false;
+
+  Impl(const CalibratorConfig& c, const CameraIntrinsics& k) : cfg(c), intrinsics(k) { reset(); }
+
+  void reset() {
+    sfm = std::make_unique<camera::MonocularSfm>(cfg.sfm, intrinsics);
+    lidar = std::make_unique<gpinit::LidarFrontend>();
+    samples.clear();
+    pending.clear();
+    ready.clear();
+    window_images.clear();
+    refine_candidates.clear();
+    refine_stride = 1;
+    state = CalibratorState::kIdle;
+    prog = {};
+    prog.phase = "idle";
+    result = {};
+    ready_at_last_run = 0;
+    scale_segments = 0;
+    collapses = 0;
+    last_sfm_segment = -1;
+    lidar_travel = lidar_rotation = 0;
+    have_gp = false;
+    gp = {};
+    done = false;
+  }
+
+  void touch() {
+    if (state == CalibratorState::kIdle) state = CalibratorState::kCollecting;
+  }
+
+  void add_sample(LidarGroundSample s) {
+    if (!samples.empty()) {
+      if (s.stamp_ns <= samples.back().stamp_ns) return;  // out of order: dropped
+      const Isometry3 d = samples.back().T_world_lidar.inverse() * s.T_world_lidar;
+      lidar_travel += d.translation().norm();
+      lidar_rotation += geometry::so3_log(d.linear()).norm();
+    }
+    samples.push_back(std::move(s));
+    while (static_cast<int>(samples.size()) > cfg.pipeline.max_lidar_samples) samples.pop_front();
+    ++prog.scans;
+  }
+
+  // LiDAR pose at `t` by interpolation; false when t is not bracketed.
+  bool lidar_pose(std::int64_t t, Isometry3* T, std::size_t* nearest) const {
+    if (samples.empty() || t < samples.front().stamp_ns || t > samples.back().stamp_ns) return false;
+    auto it = std::lower_bound(samples.begin(), samples.end(), t,
+                               [](const LidarGroundSample& s, std::int64_t v) { return s.stamp_ns < v; });
+    const std::size_t b = static_cast<std::size_t>(it - samples.begin());
+    if (samples[b].stamp_ns == t || b == 0) {
+      *T = samples[b].T_world_lidar;
+      *nearest = b;
+      return true;
+    }
+    const auto& A = samples[b - 1];
+    const auto& B = samples[b];
+    const double u = static_cast<double>(t - A.stamp_ns) / static_cast<double>(B.stamp_ns - A.stamp_ns);
+    *T = interpolate(A.T_world_lidar, B.T_world_lidar, u);
+    *nearest = u < 0.5 ? b - 1 : b;
+    return true;
+  }
+
+  std::vector<Eigen::Vector3f> accumulate_non_ground(std::int64_t t, const Isometry3& T_w_l) const {
+    std::vector<Eigen::Vector3f> out;
+    const std::int64_t half = static_cast<std::int64_t>(cfg.pipeline.refine_accumulate_s * 1e9);
+    const Isometry3 T_l_w = T_w_l.inverse();
+    for (const auto& s : samples) {
+      if (s.stamp_ns < t - half || s.stamp_ns > t + half || s.non_ground.empty()) continue;
+      const Eigen::Isometry3f T = (T_l_w * s.T_world_lidar).cast<float>();
+      for (const auto& p : s.non_ground) out.push_back(T * p);
+    }
+    return out;
+  }
+
+  void move_pending_to_ready(bool final_pass) {
+    const std::int64_t margin = static_cast<std::int64_t>(cfg.pipeline.refine_accumulate_s * 1e9);
+    while (!pending.empty()) {
+      camera::FinalKeyframe& kf = pending.front();
+      if (!final_pass && (samples.empty() || samples.back().stamp_ns < kf.stamp_ns + margin)) break;
+      Isometry3 T_w_l;
+      std::size_t near = 0;
+      if (!lidar_pose(kf.stamp_ns, &T_w_l, &near)) {
+        pending.pop_front();  // outside the LiDAR's time span: unusable
+        continue;
+      }
+      ReadyKeyframe r;
+      r.T_world_lidar = T_w_l;
+      const LidarGroundSample& s = samples[near];
+      const Isometry3 T_k_s = T_w_l.inverse() * s.T_world_lidar;
+      r.lidar_plane_ok = s.plane_ok;
+      r.n_l = T_k_s.linear() * s.normal;
+      r.d_l = s.d - r.n_l.dot(T_k_s.translation());
+      r.lidar_ground.reserve(s.ground.size());
+      for (const auto& p : s.ground) r.lidar_ground.push_back(T_k_s * p.cast<double>());
+      // Scale segments: SfM segments, split where one SfM step disagrees with the LiDAR step.
+      if (kf.segment != last_sfm_segment) {
+        ++scale_segments;
+        last_sfm_segment = kf.segment;
+      } else if (!ready.empty()) {
+        const ReadyKeyframe& prev = ready.back();
+        const double sl = (prev.T_world_lidar.inverse() * T_w_l).translation().norm();
+        const double sc = (prev.kf.T_world_camera.inverse() * kf.T_world_camera).translation().norm();
+        if (sc > 1e-9 && sl >= cfg.initial_extrinsic.min_step_m) {
+          std::vector<double> ratios;
+          for (auto it = ready.rbegin(); it != ready.rend() && it->scale_segment == scale_segments; ++it)
+            if (it->step_ratio > 0) ratios.push_back(it->step_ratio);
+          const double ratio = sl / sc;
+          if (ratios.size() >= 3 && std::abs(ratio / median_of(ratios) - 1) > cfg.pipeline.collapse_ratio) {
+            ++scale_segments;  // collapse: the scale chain is cut here
+            ++collapses;
+          } else {
+            r.step_ratio = ratio;
+          }
+        }
+      }
+      r.scale_segment = scale_segments;
+      // Refinement keyframe candidates: every refine_stride-th keyframe with its image.
+      auto img = window_images.find(kf.frame_index);
+      if (img != window_images.end() && kf.id % refine_stride == 0) {
+        RefineCandidate c;
+        c.stamp_ns = kf.stamp_ns;
+        c.image = img->second.image;
+        c.points = accumulate_non_ground(kf.stamp_ns, T_w_l);
+        refine_candidates.push_back(std::move(c));
+        if (static_cast<int>(refine_candidates.size()) > cfg.pipeline.max_refine_keyframes) {
+          std::vector<RefineCandidate> kept;
+          for (std::size_t i = 0; i < refine_candidates.size(); i += 2) kept.push_back(std::move(refine_candidates[i]));
+          refine_candidates.swap(kept);
+          refine_stride *= 2;
+        }
+      }
+      window_images.erase(window_images.begin(), window_images.upper_bound(kf.frame_index));
+      r.kf = std::move(kf);
+      pending.pop_front();
+      ready.push_back(std::move(r));
+    }
+    // Heavy per-scan vectors are only needed around keyframes not yet ready.
+    std::int64_t keep_from = samples.empty() ? 0 : samples.back().stamp_ns;
+    if (!pending.empty()) keep_from = std::min(keep_from, pending.front().stamp_ns);
+    if (!window_images.empty()) keep_from = std::min(keep_from, window_images.begin()->second.stamp_ns);
+    keep_from -= 2 * margin + 1'000'000'000LL;
+    for (auto& s : samples) {
+      if (s.stamp_ns >= keep_from) break;
+      if (!s.ground.empty()) std::vector<Eigen::Vector3f>().swap(s.ground);
+      if (!s.non_ground.empty()) std::vector<Eigen::Vector3f>().swap(s.non_ground);
+    }
+    prog.keyframes = static_cast<int>(ready.size());
+  }
+
+  // Metric scale of each scale segment: median LiDAR/SfM step ratio (needs two steps).
+  std::map<int, double> segment_scales() const {
+    std::map<int, std::vector<double>> ratios;
+    for (const auto& r : ready)
+      if (r.step_ratio > 0) ratios[r.scale_segment].push_back(r.step_ratio);
+    std::map<int, double> scale;
+    for (auto& [seg, v] : ratios)
+      if (v.size() >= 2) scale[seg] = median_of(v);
+    return scale;
+  }
+
+  std::vector<CameraTrajectoryPose> trajectory() const {
+    std::vector<CameraTrajectoryPose> out;
+    const auto scale = segment_scales();
+    Isometry3 T_c_l = Isometry3::Identity();
+    if (result.has_init) {
+      T_c_l = result.T_camera_lidar_init;
+    } else {
+      Mat3 R;  // nominal mount: camera z = LiDAR x, camera x = -LiDAR y
+      R << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+      T_c_l.linear() = R;
+    }
+    for (std::size_t i = 0; i < ready.size(); ++i) {
+      const ReadyKeyframe& r = ready[i];
+      CameraTrajectoryPose p;
+      p.stamp_ns = r.kf.stamp_ns;
+      p.frame_index = r.kf.frame_index;
+      p.segment = r.scale_segment;
+      auto s = scale.find(r.scale_segment);
+      p.scaled = s != scale.end();
+      if (!out.empty()) {
+        const ReadyKeyframe& q = ready[i - 1];
+        Isometry3 rel;
+        if (p.scaled && q.scale_segment == r.scale_segment) {
+          rel = q.kf.T_world_camera.inverse() * r.kf.T_world_camera;
+          rel.translation() *= s->second;
+        } else {
+          rel = T_c_l * (q.T_world_lidar.inverse() * r.T_world_lidar) * T_c_l.inverse();
+        }
+        p.T_world_camera = out.back().T_world_camera * rel;
+      }
+      out.push_back(p);
+    }
+    return out;
+  }
+
+  // Builds GP-init keyframes: metric scale per scale segment, camera planes, camera window.
+  std::vector<gpinit::GpKeyframe> build_gp_keyframes() {
+    const auto scale = segment_scales();
+    std::vector<gpinit::GpKeyframe> out;
+    gpinit::GroundWindowConfig wc;
+    wc.size = cfg.pipeline.window_keyframes;
+    wc.up_axis = -Vec3::UnitY();
+    wc.min_step = 0.01;
+    wc.max_tilt_deg = cfg.camera_ground.max_tilt_deg;
+    wc.epsilon = cfg.pipeline.window_max_mean_dot * wc.size;
+    wc.max_height_std = 0.15;
+    wc.max_normal_std_deg = 3.0;
+    wc.max_heading_std_deg = 20.0;
+    gpinit::GroundWindow window(wc);
+    int fill = 0;
+    bool held = false;
+    for (std::size_t i = 0; i < ready.size(); ++i) {
+      const ReadyKeyframe& r = ready[i];
+      auto sit = scale.find(r.scale_segment);
+      if (sit == scale.end()) continue;
+      const double s = sit->second;
+      gpinit::GpKeyframe g;
+      g.stamp_ns = r.kf.stamp_ns;
+      g.T_world_lidar = r.T_world_lidar;
+      g.lidar_plane_ok = r.lidar_plane_ok;
+      g.n_l = r.n_l;
+      g.d_l = r.d_l;
+      g.lidar_ground = r.lidar_ground;
+      g.segment = r.scale_segment;
+      g.T_world_camera = r.kf.T_world_camera;
+      g.T_world_camera.translation() *= s;
+      // Motion direction in this camera frame (to the next keyframe of the segment, else from the previous).
+      Vec3 v = Vec3::Zero();
+      const ReadyKeyframe* nb = nullptr;
+      if (i + 1 < ready.size() && ready[i + 1].scale_segment == r.scale_segment) nb = &ready[i + 1];
+      if (nb) v = (r.kf.T_world_camera.inverse() * nb->kf.T_world_camera).translation();
+      else if (i > 0 && ready[i - 1].scale_segment == r.scale_segment)
+        v = -(r.kf.T_world_camera.inverse() * ready[i - 1].kf.T_world_camera).translation();
+      if (v.norm() > 1e-12) v.normalize();
+      std::vector<Vec3> pts;
+      pts.reserve(r.kf.points_camera.size());
+      for (const auto& p : r.kf.points_camera) pts.push_back(s * p);
+      gpinit::CameraGroundConfig cg = cfg.camera_ground;
+      cg.seed = cfg.camera_ground.seed + static_cast<std::uint32_t>(r.kf.id);
+      const gpinit::CameraGroundPlane plane = gpinit::fit_camera_ground(pts, v, cg);
+      g.camera_plane_ok = plane.valid;
+      g.n_c = plane.normal;
+      g.d_c = plane.d;
+      g.camera_ground = plane.inlier_points;
+      gpinit::GroundSample gs;
+      gs.stamp_ns = g.stamp_ns;
+      gs.R_world_sensor = g.T_world_camera.linear();
+      gs.p_world_sensor = g.T_world_camera.translation();
+      gs.has_ground = plane.valid;
+      gs.normal = plane.normal;
+      gs.offset = plane.d;
+      const auto& st = window.add(gs);
+      held = held || st.holding;
+      fill = st.valid_samples;
+      out.push_back(std::move(g));
+    }
+    prog.camera_window_fill = fill;
+    camera_window_held = held;
+    return out;
+  }
+  bool camera_window_held = false;
+
+  // Reason when GP-init cannot run or fails, from what the data showed.
+  void explain_failure(ReasonCode fallback_code, const std::string& fallback) {
+    result.status = CalibrationStatus::kNotConverged;
+    if (prog.scans == 0 || prog.frames == 0) {
+      result.reason_code = ReasonCode::kNotEnoughData;
+      result.reason = prog.scans == 0 ? "no LiDAR scans" : "no camera frames";
+    } else if (lidar_travel < cfg.pipeline.min_travel_m) {
+      if (lidar_rotation > cfg.pipeline.pure_rotation_rad) {
+        result.reason_code = ReasonCode::kPureRotation;
+        result.reason = "the robot turned (" + std::to_string(geometry::rad2deg(lidar_rotation)) +
+                        " deg) without travelling (" + std::to_string(lidar_travel) + " m): no translation";
+      } else {
+        result.reason_code = ReasonCode::kNoMotion;
+        result.reason = "standing still: the LiDAR travelled " + std::to_string(lidar_travel) + " m";
+      }
+    } else {
+      result.reason_code = fallback_code;
+      result.reason = fallback;
+    }
+  }
+
+  void run_gpinit() {
+    ready_at_last_run = static_cast<int>(ready.size());
+    const auto kfs = build_gp_keyframes();
+    int planes = 0;
+    for (const auto& k : kfs) planes += k.camera_plane_ok ? 1 : 0;
+    result.camera_frames_used = static_cast<int>(kfs.size());
+    result.lidar_frames_used = prog.scans;
+    result.quality["camera_keyframes"] = static_cast<double>(kfs.size());
+    result.quality["camera_planes"] = planes;
+    result.quality["sfm_segments"] = sfm->segment() + 1;
+    result.quality["sfm_collapses"] = collapses;
+    result.quality["lidar_travel_m"] = lidar_travel;
+    result.quality["lidar_rotation_deg"] = geometry::rad2deg(lidar_rotation);
+    if (lidar_travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
+      have_gp = false;
+      explain_failure(ReasonCode::kNotEnoughData,
+                      "only " + std::to_string(kfs.size()) + " scaled camera keyframes (need " +
+                          std::to_string(cfg.pipeline.min_keyframes) + ")");
+      return;
+    }
+    gp = gpinit::solve_initial_extrinsic(kfs, cfg.initial_extrinsic);
+    for (const auto& [k, v] : gp.quality) result.quality[k] = v;
+    if (!gp.ok) {
+      have_gp = false;
+      explain_failure(gp.reason_code, gp.reason);
+      return;
+    }
+    have_gp = true;
+    result.has_init = true;
+    result.T_camera_lidar_init = gp.T_camera_lidar;
+    result.T_camera_lidar = gp.T_camera_lidar;
+    result.sigma = gp.sigma;
+    result.translation_source = gp.translation_source;
+    result.stage = "gp-init";
+    // GP-init's own gates.
+    const auto& gc = cfg.gpinit_gates;
+    std::string bad;
+    const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    for (int i = 0; i < 3; ++i)
+      if (gp.sigma[i] > gc.max_sigma_translation_m) bad += std::string(bad.empty() ? "" : ", ") + names[i];
+    for (int i = 3; i < 6; ++i) {
+      const double lim = i == 4 ? gc.max_sigma_yaw_rad : gc.max_sigma_roll_pitch_rad;
+      (void)lim;
+    }
+    // Rotation: the axis about the ground normal is the motion-direction (yaw-like) one.
+    const Vec3 up_c = gp.T_camera_lidar.linear() * Vec3::UnitZ();
+    for (int i = 3; i < 6; ++i) {
+      const bool about_normal = std::abs(up_c(i - 3)) > 0.7;
+      const double lim = about_normal ? gc.max_sigma_yaw_rad : gc.max_sigma_roll_pitch_rad;
+      if (gp.sigma[i] > lim) bad += std::string(bad.empty() ? "" : ", ") + names[i];
+    }
+    if (bad.empty()) {
+      result.status = CalibrationStatus::kConverged;
+      result.reason_code = ReasonCode::kNone;
+      result.reason = gp.reason + "; all GP-init gates pass";
+    } else {
+      result.status = CalibrationStatus::kNotConverged;
+      result.reason_code = ReasonCode::kHighUncertainty;
+      result.reason = gp.reason + "; sigma too large on " + bad +
+                      (gp.turns_used == 0 ? " (no turns: the horizontal lever arm is not observable from "
+                                            "ground and straight motion; refinement must find it)"
+                                          : "");
+    }
+  }
+
+  // ---- REFINEMENT HOOK (F edits inside this function only) --------------------------------
+  // Called after a successful GP-init when stop_after == "refine". Keyframes: images with the
+  // non-ground LiDAR points accumulated over ±refine_accumulate_s with odometry, in the LiDAR
+  // frame at the image time. The GP-init result stays in result.T_camera_lidar_init.
+  void run_refinement() {
+    std::vector<refine::RefineKeyframe> kfs;
+    for (const auto& c : refine_candidates) {
+      refine::RefineKeyframe k;
+      k.image = c.image;
+      k.points = c.points;
+      k.stamp_ns = c.stamp_ns;
+      kfs.push_back(std::move(k));
+    }
+    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
+    refine::apply_to_result(r, result);
+    result.stage = "refine";
+    prog.residual_px = r.figures.residual_px;
+  }
+  // ---- END REFINEMENT HOOK -----------------------------------------------------------------
+
+  bool stop_after_gpinit() const { return std::string(cfg.stop_after) == "gp-init"; }
+
+  void step() {
+    if (done) return;
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    move_pending_to_ready(false);
+    const int n = static_cast<int>(ready.size());
+    if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
+      state = CalibratorState::kWaitingForAlignment;
+    if (n >= cfg.pipeline.min_keyframes && n - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
+        state == CalibratorState::kWaitingForAlignment) {
+      run_gpinit();
+      if (have_gp && camera_window_held && result.status == CalibrationStatus::kConverged) {
+        if (stop_after_gpinit()) {
+          state = CalibratorState::kConverged;
+          done = true;
+        } else {
+          state = CalibratorState::kRefining;
+        }
+      }
+    }
+    prog.phase = to_string(state);
+  }
+
+  CalibrationResult finish() {
+    if (done) return result;
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    sfm->flush();
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    move_pending_to_ready(true);
+    run_gpinit();
+    if (have_gp && !stop_after_gpinit()) {
+      state = CalibratorState::kRefining;
+      run_refinement();
+    }
+    switch (result.status) {
+      case CalibrationStatus::kConverged: state = CalibratorState::kConverged; break;
+      case CalibrationStatus::kNotConverged: state = CalibratorState::kNotConverged; break;
+      case CalibrationStatus::kFailed: state = CalibratorState::kFailed; break;
+    }
+    prog.phase = to_string(state);
+    done = true;
+    return result;
+  }
+};
+
+Calibrator::Calibrator(const CalibratorConfig& config, const CameraIntrinsics& intrinsics)
+    : impl_(std::make_unique<Impl>(config, intrinsics)) {}
+Calibrator::~Calibrator() = default;
+
+void Calibrator::add_scan(const LidarScan& scan) {
+  if (impl_->done) return;
+  impl_->touch();
+  const gpinit::LidarFrameResult& r = impl_->lidar->process(scan);
+  LidarGroundSample s;
+  s.stamp_ns = r.odometry.stamp_ns;
+  s.T_world_lidar = r.odometry.T_world_lidar;
+  s.plane_ok = r.plane.valid;
+  s.normal = r.plane.normal;
+  s.d = r.plane.d;
+  const auto& pts = impl_->lidar->points();
+  const auto& labels = impl_->lidar->labels();
+  std::vector<Eigen::Vector3f> ground, non_ground;
+  if (labels.size() == pts.size()) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (labels[i] == lidar::PointLabel::kGround) ground.push_back(pts[i]);
+      else if (labels[i] == lidar::PointLabel::kNonGround) non_ground.push_back(pts[i]);
+    }
+  }
+  subsample_into(ground, static_cast<std::size_t>(impl_->cfg.pipeline.lidar_ground_points), &s.ground);
+  subsample_into(non_ground, static_cast<std::size_t>(impl_->cfg.pipeline.refine_points_per_scan), &s.non_ground);
+  impl_->prog.lidar_window_fill = r.window.valid_samples;
+  impl_->add_sample(std::move(s));
+}
+
+void Calibrator::add_lidar_sample(const LidarGroundSample& sample) {
+  if (impl_->done) return;
+  impl_->touch();
+  impl_->add_sample(sample);
+}
+
+void Calibrator::add_frame(const CameraFrame& frame) {
+  if (impl_->done) return;
+  impl_->touch();
+  cv::Mat gray;
+  if (frame.image.channels() == 3) cv::cvtColor(frame.image, gray, cv::COLOR_BGR2GRAY);
+  else if (frame.image.channels() == 4) cv::cvtColor(frame.image, gray, cv::COLOR_BGRA2GRAY);
+  else gray = frame.image;
+  ++impl_->prog.frames;
+  if (impl_->sfm->process(frame.stamp_ns, frame.index, gray))
+    impl_->window_images[frame.index] = Impl::KeyframeImage{frame.stamp_ns, frame.image.clone()};
+}
+
+void Calibrator::step() { impl_->step(); }
+CalibrationResult Calibrator::finish() { return impl_->finish(); }
+void Calibrator::reset() { impl_->reset(); }
+CalibratorState Calibrator::state() const { return impl_->state; }
+CalibratorProgress Calibrator::progress() const { return impl_->prog; }
+const CalibrationResult& Calibrator::result() const { return impl_->result; }
+std::vector<CameraTrajectoryPose> Calibrator::camera_trajectory() const { return impl_->trajectory(); }
+
+}  // namespace galibr
