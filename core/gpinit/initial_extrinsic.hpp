@@ -59,7 +59,7 @@ struct InitialExtrinsicConfig {
   double observed_sigma_m = 0.1;         // an axis with a larger sigma is reported as source "none"
   int min_planes = 6;
   int min_motions = 5;
-  int iterations = 4;
+  int iterations = 8;
 };
 
 struct InitialExtrinsic {

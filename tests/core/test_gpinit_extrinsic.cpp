@@ -1,0 +1,191 @@
+// Wahba, hand-eye and the combined initial extrinsic on synthetic data with known answers.
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/hand_eye.hpp"
+#include "core/gpinit/initial_extrinsic.hpp"
+#include "core/gpinit/wahba.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace galibr;
+using namespace galibr::gpinit;
+using geometry::deg2rad;
+using geometry::rad2deg;
+
+namespace {
+
+Isometry3 make_T_camera_lidar(const Vec3& rpy_deg, const Vec3& t_l_c) {
+  Mat3 R_l_c0;
+  R_l_c0.col(0) = -Vec3::UnitY();
+  R_l_c0.col(1) = -Vec3::UnitZ();
+  R_l_c0.col(2) = Vec3::UnitX();
+  Isometry3 T_l_c = Isometry3::Identity();
+  T_l_c.linear() = geometry::rpy_to_rotation(rpy_deg * geometry::kPi / 180) * R_l_c0;
+  T_l_c.translation() = t_l_c;
+  return T_l_c.inverse();
+}
+
+Vec3 perturb(const Vec3& d, double sigma, std::mt19937& rng) {
+  std::normal_distribution<double> n(0, sigma);
+  return (d + Vec3(n(rng), n(rng), n(rng))).normalized();
+}
+
+// Keyframes of a rig driving over flat ground z = 0 (world), LiDAR 1.5 m high, with yaw rate.
+std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate, int n, std::mt19937& rng,
+                                        double normal_noise_rad = 0.005, int wrong_planes = 0) {
+  std::vector<GpKeyframe> out;
+  const Isometry3 T_l_c = T_c_l.inverse();
+  std::normal_distribution<double> pitch(0, deg2rad(1.0)), hn(0, 0.01);
+  double x = 0, y = 0, yaw = 0;
+  for (int k = 0; k < n; ++k) {
+    Isometry3 T_w_l = Isometry3::Identity();
+    T_w_l.linear() = geometry::rpy_to_rotation(Vec3(0.5 * pitch(rng), pitch(rng), yaw));
+    T_w_l.translation() = Vec3(x, y, 1.5);
+    GpKeyframe g;
+    g.stamp_ns = k * 100'000'000LL;
+    g.T_world_lidar = T_w_l;
+    g.T_world_camera = T_w_l * T_l_c;
+    const Isometry3 T_l_w = T_w_l.inverse();
+    g.lidar_plane_ok = true;
+    g.n_l = perturb(T_l_w.linear() * Vec3::UnitZ(), 0.002, rng);
+    g.d_l = 1.5;
+    for (double gx = 2; gx < 25; gx += 0.7)
+      for (double gy = -6; gy < 6; gy += 0.7) {
+        const Vec3 pw = T_w_l * Vec3(gx, gy, 0) ;
+        g.lidar_ground.push_back(T_l_w * Vec3(pw.x(), pw.y(), hn(rng) * 0.3));
+      }
+    const Isometry3 T_c_w = g.T_world_camera.inverse();
+    g.camera_plane_ok = true;
+    g.n_c = perturb(T_c_w.linear() * Vec3::UnitZ(), normal_noise_rad, rng);
+    g.d_c = g.T_world_camera.translation().z();
+    for (double gx = 3; gx < 15; gx += 1.0)
+      for (double gy = -3; gy < 3; gy += 1.0) {
+        const Vec3 pw = g.T_world_camera * Vec3(0, 0, gx) + Vec3(0, gy, 0);
+        g.camera_ground.push_back(T_c_w * Vec3(pw.x(), pw.y(), hn(rng)));
+      }
+    if (k < wrong_planes) g.n_c = (T_c_w.linear() * Vec3::UnitY()).normalized();  // a vehicle side
+    out.push_back(std::move(g));
+    // Varying turn rate (left and right) and speed: constant-curvature motion would leave the yaw
+    // and the lever arm coupled (the classic hand-eye degeneracy).
+    const double step = 0.4 + 0.2 * std::sin(0.7 * k);
+    x += std::cos(yaw) * step;
+    y += std::sin(yaw) * step;
+    yaw += yaw_rate * std::sin(0.35 * k);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(GpinitWahba, RecoversKnownRotationWithCovariance) {
+  std::mt19937 rng(1);
+  const Mat3 R = geometry::rpy_to_rotation(Vec3(0.3, -0.4, 1.2));
+  std::vector<DirectionPair> pairs;
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 50; ++i) {
+    const Vec3 a = Vec3(u(rng), u(rng), u(rng)).normalized();
+    pairs.push_back({a, perturb(R * a, 0.002, rng), 0.002});
+  }
+  const WahbaResult w = solve_wahba(pairs);
+  ASSERT_TRUE(w.ok);
+  EXPECT_LT(rad2deg(geometry::so3_log(w.R * R.transpose()).norm()), 0.1);
+  EXPECT_LT(std::sqrt(w.covariance.trace()), deg2rad(0.2));
+}
+
+TEST(GpinitWahba, ParallelDirectionsAreDegenerate) {
+  std::vector<DirectionPair> pairs(5, DirectionPair{Vec3::UnitZ(), Vec3::UnitZ(), 0.01});
+  EXPECT_FALSE(solve_wahba(pairs).ok);
+}
+
+TEST(GpinitHandEye, LeverArmFromTurns) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1, -2, 3), Vec3(0.25, -0.1, -0.3));
+  const Isometry3 T_l_c = T_c_l.inverse();
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> yaw(-0.4, 0.4);
+  Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d g = Eigen::Vector4d::Zero();
+  std::vector<RelativeMotion> motions;
+  for (int i = 0; i < 20; ++i) {
+    Isometry3 dl = Isometry3::Identity();
+    dl.linear() = geometry::rpy_to_rotation(Vec3(0.02 * yaw(rng), 0.02 * yaw(rng), yaw(rng)));
+    dl.translation() = Vec3(0.5, 0.05 * yaw(rng), 0.0);
+    const Isometry3 dc = T_c_l * dl * T_l_c;
+    RelativeMotion m{dl.linear(), dl.translation(), dc.linear(), dc.translation() / 1.1};  // camera scale off by 1.1
+    motions.push_back(m);
+    Eigen::Matrix<double, 3, 4> A;
+    Vec3 b;
+    lever_arm_rows(m, T_c_l.linear(), &A, &b);
+    H += A.transpose() * A;
+    g += A.transpose() * b;
+  }
+  const Eigen::Vector4d x = H.ldlt().solve(g);
+  EXPECT_LT((x.head<2>() - T_l_c.translation().head<2>()).norm(), 1e-6);  // horizontal lever arm
+  EXPECT_NEAR(x(3), 1.1, 1e-6);                                            // scale correction
+  const auto axes = rotation_axis_pairs(motions, 0.05, 0.002);
+  EXPECT_GT(axes.size(), 10u);
+  for (const auto& p : axes) EXPECT_LT(residual_angle(T_c_l.linear(), p), 1e-6);
+}
+
+TEST(GpinitInitialExtrinsic, CombineGroundPosesRecoversHeightRollPitch) {
+  const Vec3 n_l = geometry::rpy_to_rotation(Vec3(0.01, -0.02, 0)).transpose() * Vec3::UnitZ();
+  const double h_l = 1.7;
+  // Camera straight above/below the LiDAR along the ground normal (horizontal offsets are not
+  // observable from two ground poses).
+  const Isometry3 T_c_l = [&] {
+    Isometry3 T_l_c = make_T_camera_lidar(Vec3(2, -3, 1), Vec3::Zero()).inverse();
+    T_l_c.translation() = -0.25 * n_l;
+    return Isometry3(T_l_c.inverse());
+  }();
+  const Vec3 v_l = Vec3(1, 0, 0) - Vec3(1, 0, 0).dot(n_l) * n_l;
+  const Vec3 n_c = T_c_l.linear() * n_l;
+  const Isometry3 T_l_c = T_c_l.inverse();
+  const double h_c = h_l + n_l.dot(T_l_c.translation());
+  const Vec3 v_c = T_c_l.linear() * v_l;
+  const Isometry3 T = combine_ground_poses(ground_pose(n_l, h_l, v_l), ground_pose(n_c, h_c, v_c));
+  const auto e = geometry::extrinsic_error(T, T_c_l);
+  EXPECT_LT(e.translation.norm(), 1e-9);
+  EXPECT_LT(e.rpy.norm(), 1e-9);
+}
+
+TEST(GpinitInitialExtrinsic, StraightDriveRotationAndHeightWithLargeHorizontalSigma) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(4);
+  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 4);
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5);
+  EXPECT_GE(r.planes_rejected, 4);  // the vehicle-side planes
+  // Height: the camera-y axis (down) carries the ground constraint.
+  EXPECT_LT(std::abs(e.translation.y()), 0.02);
+  EXPECT_EQ(r.translation_source[1], "ground");
+  // The horizontal lever arm is (nearly) unobservable going straight: large sigma, and the
+  // error within it.
+  EXPECT_GT(r.sigma[0], 0.05);
+  EXPECT_LT(std::abs(e.translation.x()), 3 * r.sigma[0]);
+}
+
+TEST(GpinitInitialExtrinsic, TurnsMakeTheLeverArmObservable) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(8);
+  const auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng);
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.3);
+  EXPECT_LT(e.translation.norm(), 0.04);
+  EXPECT_GT(r.turns_used, 10);
+  for (int i = 0; i < 3; ++i) EXPECT_NE(r.translation_source[i], "none") << i;
+  for (int i = 0; i < 3; ++i) EXPECT_LT(r.sigma[i], 0.1) << i;
+}
+
+TEST(GpinitInitialExtrinsic, NoCameraPlanesIsReported) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(0, 0, 0), Vec3(0.2, 0, -0.2));
+  std::mt19937 rng(9);
+  auto kfs = synthetic_drive(T_c_l, 0.0, 20, rng);
+  for (auto& k : kfs) k.camera_plane_ok = false;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason_code, ReasonCode::kNoCameraGround);
+}
