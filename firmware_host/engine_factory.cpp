@@ -1,0 +1,27 @@
+#include "firmware_host/engine_factory.hpp"
+
+#include "firmware_host/scripted_engine.hpp"
+
+#include <ostream>
+
+namespace galibr::firmware {
+
+std::unique_ptr<CalibrationEngine> make_engine(const std::string& name, const CameraIntrinsics& intrinsics,
+                                               std::ostream& log) {
+  (void)intrinsics;
+  if (name == "scripted") {
+    ScriptedEngineConfig c;
+    c.needs_data = false;  // progresses with steps, no sensors needed
+    c.align_after = 50;
+    c.refine_after = 100;
+    c.finish_after = 150;
+    c.result = scripted_demo_result();
+    return std::make_unique<ScriptedEngine>(c);
+  }
+  if (name == "calibrator") {
+    log << "galibrd: warning: the pipeline calibrator is not linked into this build yet; using the idle engine\n";
+  }
+  return make_idle_engine();
+}
+
+}  // namespace galibr::firmware

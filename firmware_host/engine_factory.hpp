@@ -1,0 +1,15 @@
+#pragma once
+// --engine NAME -> CalibrationEngine: "calibrator" (galibr::Calibrator when linked into this
+// build, else a loud fallback to "idle"), "scripted" (test harness), "idle".
+#include "firmware_host/calibration_engine.hpp"
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+namespace galibr::firmware {
+
+std::unique_ptr<CalibrationEngine> make_engine(const std::string& name, const CameraIntrinsics& intrinsics,
+                                               std::ostream& log);
+
+}  // namespace galibr::firmware
