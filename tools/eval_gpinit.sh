@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# GP-init on the simulator: every preset x seeds, `galibr sim` -> `galibr calibrate --stage gp-init
+# --vo` -> errors of T_camera_lidar_init against truth.yaml (paper metric: E = T_est * T_gt^-1, per
+# axis cm / deg, camera axes) and the VO scale error (keyframe path length vs the true camera path
+# over the same frames). Prints one row per run and the medians of |error| per preset and overall.
+#   tools/eval_gpinit.sh [BUILD_DIR] [SEEDS] [FRAMES]     e.g. tools/eval_gpinit.sh build-E "1 2 3 4 5" 0
+set -euo pipefail
+BUILD=${1:-build}
+SEEDS=${2:-"1 2 3 4 5"}
+FRAMES=${3:-0}
+PRESETS=${PRESETS:-"quadruped_forest quadruped_rough car_rural car_urban"}
+GALIBR="$BUILD/bin/galibr"
+WORK=$(mktemp -d /tmp/eval_gpinit.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+ROWS="$WORK/rows.jsonl"
+: > "$ROWS"
+for p in $PRESETS; do
+  for s in $SEEDS; do
+    d="$WORK/${p}_$s"
+    extra=()
+    [ "$FRAMES" != "0" ] && extra=(--frames "$FRAMES")
+    "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" "${extra[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s" >&2; continue; }
+    "$GALIBR" calibrate "$d/kitti" --stage gp-init -o "$d/result.yaml" --vo "$d/vo.txt" --progress-every 0 2> "$d.cal.log" || true
+    python3 - "$p" "$s" "$d" >> "$ROWS" <<'PY'
+import json, math, sys, yaml, os
+p, s, d = sys.argv[1], sys.argv[2], sys.argv[3]
+def mat(m): return [[float(x) for x in r] for r in m]
+def mul(a, b): return [[sum(a[i][k]*b[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
+def inv(T):
+    R = [[T[j][i] for j in range(3)] for i in range(3)]
+    t = [-sum(R[i][k]*T[k][3] for k in range(3)) for i in range(3)]
+    return [R[0]+[t[0]], R[1]+[t[1]], R[2]+[t[2]], [0,0,0,1]]
+row = {"preset": p, "seed": int(s)}
+try:
+    res = yaml.safe_load(open(os.path.join(d, "result.yaml")))
+    tru = yaml.safe_load(open(os.path.join(d, "truth.yaml")))
+    row["status"] = res.get("status"); row["reason"] = res.get("reason_name", "")
+    if "T_camera_lidar_init" in res:
+        E = mul(mat(res["T_camera_lidar_init"]), inv(mat(tru["T_camera_lidar"])))
+        row["x_cm"], row["y_cm"], row["z_cm"] = (100*E[i][3] for i in range(3))
+        row["roll_deg"] = math.degrees(math.atan2(E[2][1], E[2][2]))
+        row["pitch_deg"] = math.degrees(math.asin(max(-1, min(1, -E[2][0]))))
+        row["yaw_deg"] = math.degrees(math.atan2(E[1][0], E[0][0]))
+        sig = res.get("sigma", {})
+        row["sigma_x_cm"], row["sigma_y_cm"], row["sigma_z_cm"] = (100*float(sig.get(k, -1)) for k in ("x_m", "y_m", "z_m"))
+        row["src"] = ",".join(str(res.get("translation_source", {}).get(k, "?")) for k in ("x", "y", "z"))
+    # VO scale: keyframe path vs the true camera path over the same frames.
+    vo = [list(map(float, l.split())) for l in open(os.path.join(d, "vo.txt")) if l.strip()]
+    st = [l.split() for l in open(os.path.join(d, "vo.txt.stamps.txt")) if l.strip()]
+    cam = tru.get("camera_poses")
+    if cam and vo:
+        gt = [list(map(float, l.split())) for l in open(os.path.join(d, cam)) if l.strip()]
+        est = tr = 0.0
+        for k in range(1, len(vo)):
+            if st[k][2] != st[k-1][2] or st[k][3] != "1": continue
+            i, j = int(st[k-1][0]), int(st[k][0])
+            if j >= len(gt): continue
+            est += math.dist([vo[k-1][3], vo[k-1][7], vo[k-1][11]], [vo[k][3], vo[k][7], vo[k][11]])
+            tr += math.dist([gt[i][3], gt[i][7], gt[i][11]], [gt[j][3], gt[j][7], gt[j][11]])
+        if tr > 0: row["vo_scale_err_pct"] = 100*(est/tr - 1)
+except Exception as e:
+    row["error"] = str(e)
+print(json.dumps(row))
+PY
+    tail -n1 "$ROWS"
+  done
+done
+python3 - "$ROWS" <<'PY'
+import json, sys, statistics as st
+rows = [json.loads(l) for l in open(sys.argv[1])]
+keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "vo_scale_err_pct"]
+print("\n%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %6s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "vo %", "sources x,y,z"))
+for r in rows:
+    f = lambda k: ("%7.2f" % r[k]) if k in r else "     - "
+    print("%-17s %4d %-13s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), f("roll_deg"), f("pitch_deg"), f("yaw_deg"), f("vo_scale_err_pct"), r.get("src", r.get("error", ""))))
+print("\nmedian |error|:")
+groups = sorted(set(r["preset"] for r in rows)) + ["ALL"]
+for g in groups:
+    sel = [r for r in rows if g == "ALL" or r["preset"] == g]
+    out = []
+    for k in keys:
+        v = [abs(r[k]) for r in sel if k in r]
+        out.append(("%s %.2f" % (k, st.median(v))) if v else "%s -" % k)
+    n_init = sum(1 for r in sel if "x_cm" in r)
+    print("  %-17s init %d/%d  %s" % (g, n_init, len(sel), "  ".join(out)))
+PY

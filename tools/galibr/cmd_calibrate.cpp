@@ -1,0 +1,140 @@
+// `galibr calibrate DATASET [--stage gp-init|refine] -o R.yaml [--overlay out.png]`: runs the
+// calibrator (the same object the daemon runs) over a recorded sequence, scans and frames fed in
+// time order, progress on stderr, the result written with drivers/io/result_file.
+#include "core/pipeline/calibrator.hpp"
+#include "drivers/dataset.hpp"
+#include "drivers/io/result_file.hpp"
+#include "tools/galibr/command.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// Non-ground-agnostic overlay: every LiDAR point of the scan nearest to the middle frame,
+// projected with the result, coloured by depth.
+void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResult& r, const std::string& path) {
+  if (seq.info().frame_count == 0 || seq.info().lidar_count == 0) return;
+  const std::size_t fi = seq.info().frame_count / 2;
+  galibr::CameraFrame f = seq.frame(fi);
+  const std::size_t si = galibr::drivers::nearest_scan(seq, f.stamp_ns);
+  const galibr::LidarScan scan = seq.lidar(si);
+  cv::Mat img;
+  if (f.image.channels() == 1) cv::cvtColor(f.image, img, cv::COLOR_GRAY2BGR);
+  else img = f.image.clone();
+  const auto& K = seq.intrinsics();
+  const galibr::Isometry3 T = r.has_init && r.stage == "gp-init" ? r.T_camera_lidar_init : r.T_camera_lidar;
+  for (const auto& p : scan.points) {
+    const galibr::Vec3 c = T * galibr::Vec3(p.x, p.y, p.z);
+    if (c.z() < 0.5) continue;
+    const double u = K.fx * c.x() / c.z() + K.cx, v = K.fy * c.y() / c.z() + K.cy;
+    if (u < 0 || v < 0 || u >= img.cols || v >= img.rows) continue;
+    const double t = std::min(1.0, c.z() / 40.0);
+    cv::circle(img, cv::Point(static_cast<int>(u), static_cast<int>(v)), 1,
+               cv::Scalar(255 * t, 255 * (1 - std::abs(2 * t - 1)), 255 * (1 - t)), -1);
+  }
+  cv::imwrite(path, img);
+}
+
+void write_trajectory(const galibr::Calibrator& cal, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::FILE* g = std::fopen((path + ".stamps.txt").c_str(), "w");
+  if (!f || !g) throw std::runtime_error("cannot write " + path);
+  for (const auto& p : cal.camera_trajectory()) {
+    const auto M = p.T_world_camera.matrix();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) std::fprintf(f, "%.9g%s", M(r, c), r == 2 && c == 3 ? "\n" : " ");
+    std::fprintf(g, "%u %lld %d %d\n", p.frame_index, static_cast<long long>(p.stamp_ns), p.segment, p.scaled ? 1 : 0);
+  }
+  std::fclose(f);
+  std::fclose(g);
+}
+
+int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
+        int max_frames, int progress_every, const std::string& vo) {
+  auto seq = galibr::drivers::open_sequence(dataset);
+  galibr::CalibratorConfig cfg;
+  cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
+  galibr::Calibrator cal(cfg, seq->intrinsics());
+  const std::size_t ns = seq->info().lidar_count;
+  std::size_t nf = seq->info().frame_count;
+  if (max_frames > 0) nf = std::min<std::size_t>(nf, static_cast<std::size_t>(max_frames));
+  std::size_t si = 0, fi = 0;
+  double t_lidar = 0, t_camera = 0, t_step = 0;
+  const std::int64_t last_frame_stamp = nf ? seq->frame_stamp_ns(nf - 1) : 0;
+  std::fprintf(stderr, "calibrate: %s (%s): %zu scans, %zu frames%s\n", dataset.c_str(),
+               galibr::drivers::to_string(seq->info().kind), ns, nf,
+               seq->info().nominal_timestamps ? " (nominal timestamps)" : "");
+  int items = 0;
+  while (si < ns || fi < nf) {
+    const bool take_scan = si < ns && (fi >= nf || seq->lidar_stamp_ns(si) <= seq->frame_stamp_ns(fi));
+    if (take_scan) {
+      if (fi >= nf && seq->lidar_stamp_ns(si) > last_frame_stamp + 1'000'000'000LL) break;
+      const galibr::LidarScan scan = seq->lidar(si++);
+      const auto t0 = Clock::now();
+      cal.add_scan(scan);
+      t_lidar += seconds(Clock::now() - t0);
+    } else {
+      const galibr::CameraFrame frame = seq->frame(fi++);
+      const auto t0 = Clock::now();
+      cal.add_frame(frame);
+      t_camera += seconds(Clock::now() - t0);
+    }
+    const auto t0 = Clock::now();
+    cal.step();
+    t_step += seconds(Clock::now() - t0);
+    if (progress_every > 0 && ++items % progress_every == 0) {
+      const auto p = cal.progress();
+      std::fprintf(stderr, "  [%s] scans %d frames %d keyframes %d lidar-window %d camera-window %d residual %.2f px\n",
+                   p.phase.c_str(), p.scans, p.frames, p.keyframes, p.lidar_window_fill, p.camera_window_fill,
+                   p.residual_px);
+    }
+  }
+  const auto t0 = Clock::now();
+  galibr::CalibrationResult r = cal.finish();
+  const double t_finish = seconds(Clock::now() - t0);
+  r.timings_s["lidar"] = t_lidar;
+  r.timings_s["camera"] = t_camera;
+  r.timings_s["gp_init"] = t_step + t_finish;
+  galibr::drivers::write_result_file(out, r);
+  const auto p = cal.progress();
+  std::fprintf(stderr, "calibrate: %s (%s): %s; stage %s; keyframes %d; lidar %.2f s, camera %.2f s, gp-init %.2f s\n",
+               galibr::to_string(r.status), galibr::to_string(r.reason_code), r.reason.c_str(), r.stage.c_str(),
+               p.keyframes, t_lidar, t_camera, t_step + t_finish);
+  if (!overlay.empty()) write_overlay(*seq, r, overlay);
+  if (!vo.empty()) write_trajectory(cal, vo);
+  return r.status == galibr::CalibrationStatus::kFailed ? 1 : 0;
+}
+
+const bool registered = galibr::tools::register_command(
+    {"calibrate", "Calibrate a recorded sequence (KITTI odometry/raw, onboard recording)", [](CLI::App& app) {
+       auto dataset = std::make_shared<std::string>();
+       auto stage = std::make_shared<std::string>("refine");
+       auto out = std::make_shared<std::string>("result.yaml");
+       auto overlay = std::make_shared<std::string>();
+       auto max_frames = std::make_shared<int>(0);
+       auto every = std::make_shared<int>(50);
+       auto vo = std::make_shared<std::string>();
+       app.add_option("dataset", *dataset, "Sequence folder")->required();
+       app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
+       app.add_option("-o,--output", *out, "Result YAML");
+       app.add_option("--overlay", *overlay, "Write a PNG with the LiDAR projected by the result");
+       app.add_option("--max-frames", *max_frames, "Use at most this many camera frames (0 = all)");
+       app.add_option("--progress-every", *every, "Progress line every N inputs (0 = off)");
+       app.add_option("--vo", *vo, "Also write the metric camera keyframe trajectory (KITTI pose format)");
+       return [=] { return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo); };
+     }});
+
+}  // namespace
