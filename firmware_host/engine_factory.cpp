@@ -1,5 +1,6 @@
 #include "firmware_host/engine_factory.hpp"
 
+#include "firmware_host/calibrator_engine.hpp"
 #include "firmware_host/scripted_engine.hpp"
 
 #include <ostream>
@@ -8,7 +9,6 @@ namespace galibr::firmware {
 
 std::unique_ptr<CalibrationEngine> make_engine(const std::string& name, const CameraIntrinsics& intrinsics,
                                                std::ostream& log) {
-  (void)intrinsics;
   if (name == "scripted") {
     ScriptedEngineConfig c;
     c.needs_data = false;  // progresses with steps, no sensors needed
@@ -19,7 +19,10 @@ std::unique_ptr<CalibrationEngine> make_engine(const std::string& name, const Ca
     return std::make_unique<ScriptedEngine>(c);
   }
   if (name == "calibrator") {
-    log << "galibrd: warning: the pipeline calibrator is not linked into this build yet; using the idle engine\n";
+    if (intrinsics.fx <= 0 || intrinsics.width <= 0)
+      log << "galibrd: warning: no camera intrinsics (camera.intrinsics in the config); the calibrator cannot "
+             "use camera frames\n";
+    return make_calibrator_engine(CalibratorConfig{}, intrinsics);
   }
   return make_idle_engine();
 }

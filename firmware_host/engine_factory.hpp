@@ -1,6 +1,6 @@
 #pragma once
-// --engine NAME -> CalibrationEngine: "calibrator" (galibr::Calibrator when linked into this
-// build, else a loud fallback to "idle"), "scripted" (test harness), "idle".
+// --engine NAME -> CalibrationEngine: "calibrator" (galibr::Calibrator, default configuration),
+// "scripted" (test harness: canned converged result after ~150 steps, no sensors needed), "idle".
 #include "firmware_host/calibration_engine.hpp"
 
 #include <iosfwd>
