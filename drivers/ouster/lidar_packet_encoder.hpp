@@ -16,6 +16,9 @@ struct EncodeConfig {
   // otherwise when `use_frame_status` is set.
   bool use_frame_status = false;
   bool write_crc = true;  // CRC-64/XZ in the last 8 bytes (STANDARD header, non-LEGACY only)
+  // Low-data-rate profiles keep RANGE in 8 mm and NEAR_IR in 16-count steps: when set, values are
+  // truncated to the wire resolution and saturated at the field maximum instead of rejected.
+  bool quantize = false;
 };
 
 // Packets in emission order (column window order, wrapping at W). Packet headers carry
