@@ -246,5 +246,34 @@ TEST(Galibrd, PersistsReloadsAndHonoursCommandsOverUdp) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(GalibrCandump, DecodesADaemonLogForHumans) {
+  const auto bin = test::binary("galibr");
+  if (!std::filesystem::exists(bin)) GTEST_SKIP() << "galibr not built: " << bin;
+  const auto dir = test::temp_dir("candump_cli");
+  {
+    std::ofstream log(dir / "can.log");
+    char line[96];
+    ResultSignals r;
+    r.valid = true;
+    r.rpy_deg[0] = 90;
+    format_candump_line(line, sizeof line, 1700000000000000LL, "can0", encode_status(StatusSignals{}, 0));
+    log << line;
+    format_candump_line(line, sizeof line, 1700000000100000LL, "can0", encode_result_rot(r, 0));
+    log << line;
+    CanFrame bad = encode_status(StatusSignals{}, 1);
+    bad.data[4] ^= 1;
+    format_candump_line(line, sizeof line, 1700000000200000LL, "can0", bad);
+    log << line;
+  }
+  Child c = spawn({bin.string(), "candump", (dir / "can.log").string()}, dir / "out.txt");
+  EXPECT_EQ(wait_for(c, std::chrono::seconds(20)), 1);  // one bad CRC -> exit code 1
+  const std::string out = slurp(dir / "out.txt");
+  EXPECT_NE(out.find("GALIBR_STATUS alive=0 State=0"), std::string::npos) << out;
+  EXPECT_NE(out.find("Roll=90deg"), std::string::npos) << out;
+  EXPECT_NE(out.find("CRC-ERROR"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 bad CRC/length"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace galibr::firmware
