@@ -1,0 +1,165 @@
+#include "core/gpinit/ground_window.hpp"
+
+#include "core/geometry/se3.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace galibr::gpinit {
+
+const char* to_string(WindowReason reason) {
+  switch (reason) {
+    case WindowReason::kNone: return "holding";
+    case WindowReason::kFilling: return "filling";
+    case WindowReason::kStandingStill: return "standing_still";
+    case WindowReason::kNoGround: return "no_ground";
+    case WindowReason::kPlaneTooSteep: return "plane_too_steep";
+    case WindowReason::kMotionNotParallel: return "motion_not_parallel";
+    case WindowReason::kOdometryDegenerate: return "odometry_degenerate";
+    case WindowReason::kSpreadTooLarge: return "spread_too_large";
+  }
+  return "unknown";
+}
+
+Isometry3 sensor_from_ground(const Vec3& normal, double height, const Vec3& motion) {
+  const Vec3 n = normal.normalized();
+  Vec3 x = motion - motion.dot(n) * n;
+  if (x.norm() < 1e-9 * std::max(1.0, motion.norm())) x = Vec3::UnitX() - n.x() * n;
+  if (x.norm() < 1e-9) x = Vec3::UnitY() - n.y() * n;
+  x.normalize();
+  const Vec3 y = n.cross(x);
+  Isometry3 T = Isometry3::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = y;
+  T.linear().col(2) = n;
+  T.translation() = -height * n;  // the ground origin: the foot of the sensor on the plane
+  return T;
+}
+
+void GroundWindow::Sums::add(const Entry& e, double sign) {
+  n += sign * e.n;
+  v += sign * e.v;
+  nn += sign * e.n * e.n.transpose();
+  vv += sign * e.v * e.v.transpose();
+  d += sign * e.d;
+  dd += sign * e.d * e.d;
+  vn += sign * e.v.dot(e.n);
+  valid += sign > 0 ? 1 : -1;
+}
+
+GroundWindow::GroundWindow(const GroundWindowConfig& config) : config_(config) {
+  if (config_.size < 2) throw std::invalid_argument("GroundWindowConfig: size must be >= 2");
+  ring_.resize(static_cast<std::size_t>(config_.size));
+  reset();
+}
+
+void GroundWindow::reset() {
+  std::fill(ring_.begin(), ring_.end(), Entry{});
+  head_ = count_ = updates_ = 0;
+  total_ = last_invalid_seq_ = 0;
+  has_invalid_ = false;
+  sums_ = Sums{};
+  has_prev_ = false;
+  status_ = GroundWindowStatus{};
+}
+
+void GroundWindow::rebuild() {
+  sums_ = Sums{};
+  for (int i = 0; i < count_; ++i)
+    if (ring_[static_cast<std::size_t>(i)].valid) sums_.add(ring_[static_cast<std::size_t>(i)], 1.0);
+}
+
+const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
+  Entry e;
+  e.stamp_ns = s.stamp_ns;
+  e.n = s.normal.normalized();
+  e.d = s.offset;
+  double vn = 0;
+  WindowReason why = WindowReason::kNone;
+  const Vec3 dp = s.R_world_sensor.transpose() * (s.p_world_sensor - prev_p_);
+  const double step = dp.norm();
+  if (step > 0) e.v = dp / step;
+  const Vec3 up = config_.up_axis.normalized();
+  if (s.degenerate) why = WindowReason::kOdometryDegenerate;
+  else if (!s.has_ground || !s.normal.allFinite() || s.normal.norm() < 0.5) why = WindowReason::kNoGround;
+  else if (e.n.dot(up) < std::cos(geometry::deg2rad(config_.max_tilt_deg))) why = WindowReason::kPlaneTooSteep;
+  else if (!has_prev_) why = WindowReason::kFilling;
+  else if (step < config_.min_step) why = WindowReason::kStandingStill;
+  else {
+    vn = e.v.dot(e.n);
+    if (std::abs(vn) > std::sin(geometry::deg2rad(config_.max_sample_angle_deg))) why = WindowReason::kMotionNotParallel;
+  }
+  e.valid = why == WindowReason::kNone;
+  e.reason = why;
+  prev_p_ = s.p_world_sensor;
+  has_prev_ = true;
+
+  // Ring update with running sums.
+  Entry& slot = ring_[static_cast<std::size_t>(head_)];
+  if (count_ == config_.size && slot.valid) sums_.add(slot, -1.0);
+  slot = e;
+  if (e.valid) sums_.add(e, 1.0);
+  head_ = (head_ + 1) % config_.size;
+  count_ = std::min(count_ + 1, config_.size);
+  if (++updates_ % config_.size == 0) rebuild();
+  if (!e.valid) {
+    has_invalid_ = true;
+    last_invalid_seq_ = total_;
+    last_invalid_reason_ = why;
+  }
+  ++total_;
+
+  status_.last_sample = why;
+  status_.sample_vn = vn;
+  summarise();
+  return status_;
+}
+
+void GroundWindow::summarise() {
+  GroundWindowStatus& st = status_;
+  st.samples = count_;
+  st.valid_samples = sums_.valid;
+  const int oldest = (count_ == config_.size) ? head_ : 0;
+  st.t_begin_ns = ring_[static_cast<std::size_t>(oldest)].stamp_ns;
+  st.t_end_ns = ring_[static_cast<std::size_t>((head_ + config_.size - 1) % config_.size)].stamp_ns;
+  st.sum_vn = sums_.vn;
+  // The newest invalid sample still in the window decides the reason (O(1): tracked on insertion).
+  const WindowReason invalid =
+      (has_invalid_ && total_ - last_invalid_seq_ < static_cast<std::int64_t>(count_)) ? last_invalid_reason_
+                                                                                       : WindowReason::kNone;
+  const int m = sums_.valid;
+  if (m > 0) {
+    const Vec3 mean_n = sums_.n / m;
+    const Vec3 nbar = mean_n.normalized();
+    const double h = sums_.d / m;
+    const Vec3 mean_v = sums_.v / m;
+    st.T_sensor_ground = sensor_from_ground(nbar, h, mean_v);
+    const Vec3 rpy = geometry::rotation_to_rpy(st.T_sensor_ground.linear().transpose());
+    st.roll = rpy.x();
+    st.pitch = rpy.y();
+    st.heading = rpy.z();
+    st.height = h;
+    const Vec3 xg = st.T_sensor_ground.linear().col(0), yg = st.T_sensor_ground.linear().col(1);
+    const Mat3 Cn = sums_.nn / m - mean_n * mean_n.transpose();
+    const Mat3 Cv = sums_.vv / m - mean_v * mean_v.transpose();
+    st.height_std = std::sqrt(std::max(0.0, sums_.dd / m - h * h));
+    st.pitch_std = std::sqrt(std::max(0.0, xg.dot(Cn * xg)));
+    st.roll_std = std::sqrt(std::max(0.0, yg.dot(Cn * yg)));
+    st.heading_std = std::sqrt(std::max(0.0, yg.dot(Cv * yg)));
+  }
+  st.holding = false;
+  if (invalid != WindowReason::kNone) st.reason = invalid;
+  else if (count_ < config_.size) st.reason = WindowReason::kFilling;
+  else if (std::abs(sums_.vn) > config_.epsilon) st.reason = WindowReason::kMotionNotParallel;
+  else if (st.height_std > config_.max_height_std ||
+           std::max(st.roll_std, st.pitch_std) > geometry::deg2rad(config_.max_normal_std_deg) ||
+           st.heading_std > geometry::deg2rad(config_.max_heading_std_deg))
+    st.reason = WindowReason::kSpreadTooLarge;
+  else {
+    st.reason = WindowReason::kNone;
+    st.holding = true;
+  }
+}
+
+}  // namespace galibr::gpinit

@@ -1,0 +1,122 @@
+#pragma once
+// The incremental ground window of GP-init (paper SIII-A/B: sum over the window of v.n <= epsilon),
+// sensor-agnostic: the LiDAR side feeds odometry poses + TRAVEL/RANSAC planes, the camera side feeds
+// SfM poses + its ground plane (in its own, possibly unscaled, units).
+//
+// Each sample carries the sensor pose in its odometry frame and the ground plane n.x + d = 0 in the
+// sensor frame (n unit, towards the sensor, d = height). The window derives the motion direction
+// v = R^T (p_k - p_{k-1}) / |...| in the sensor frame and keeps the last N samples in a preallocated
+// ring with running sums, so every update is O(1) (sums are rebuilt from the ring once per N updates
+// against round-off, amortised O(1)). It HOLDS when all N samples are valid, |sum v.n| <= epsilon and
+// the spreads over the window (height, normal, heading) are within their gates — a bumped or changed
+// mount widens the spread and re-opens the window instead of being averaged in. When holding it gives
+// T_sensor_ground (ground frame: z = mean normal, x = mean motion direction projected on the plane,
+// origin on the plane below the sensor), height, roll, pitch and their standard deviations.
+// When open it says why (WindowReason).
+#include "core/types.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace galibr::gpinit {
+
+enum class WindowReason : std::uint8_t {
+  kNone = 0,            // holding
+  kFilling,             // fewer than N samples since start / reset
+  kStandingStill,       // |delta p| below min_step
+  kNoGround,            // no valid ground plane in the sample
+  kPlaneTooSteep,       // plane normal too far from the sensor's up axis
+  kMotionNotParallel,   // motion not parallel to the ground (per sample or summed over the window)
+  kOdometryDegenerate,  // the motion estimate has unconstrained directions
+  kSpreadTooLarge,      // samples disagree (mount moved, terrain changed): not averaged
+};
+const char* to_string(WindowReason reason);
+
+struct GroundWindowConfig {
+  int size = 10;                      // N samples (10 Hz LiDAR: 1 s)
+  double min_step = 0.02;             // sensor units per sample (m for LiDAR); below = standing still
+  Vec3 up_axis = Vec3::UnitZ();       // sensor's nominal up (LiDAR +z, optical camera -y)
+  double max_tilt_deg = 30.0;         // plane normal vs up_axis
+  double max_sample_angle_deg = 20.0;  // per-sample |angle between v and the plane| (gross outliers)
+  double epsilon = 0.35;              // |sum over the window of v.n| (paper's epsilon; 10 x sin 2 deg)
+  double max_height_std = 0.02;       // sensor units (m for LiDAR)
+  double max_normal_std_deg = 0.5;    // per tangent axis (roll / pitch)
+  double max_heading_std_deg = 10.0;  // motion direction in the plane
+};
+
+struct GroundSample {
+  std::int64_t stamp_ns = 0;
+  Mat3 R_world_sensor = Mat3::Identity();  // odometry pose of the sensor (any fixed world frame)
+  Vec3 p_world_sensor = Vec3::Zero();      // (any consistent units)
+  bool has_ground = false;
+  Vec3 normal = Vec3::UnitZ();  // ground normal in the sensor frame (unit, towards the sensor)
+  double offset = 0;            // d of n.x + d = 0: sensor height above the plane
+  bool degenerate = false;      // odometry flagged weak directions
+};
+
+// Ground frame from one plane and a motion direction (both in the sensor frame). Returns
+// T_sensor_ground (maps ground-frame points into the sensor frame). `motion` need not be unit or in
+// the plane; if it is (nearly) along the normal the sensor's x axis projected on the plane is used.
+Isometry3 sensor_from_ground(const Vec3& normal, double height, const Vec3& motion);
+
+struct GroundWindowStatus {
+  bool holding = false;
+  WindowReason reason = WindowReason::kFilling;       // why open (kNone when holding)
+  WindowReason last_sample = WindowReason::kFilling;  // verdict on the newest sample alone
+  int samples = 0;         // samples in the ring
+  int valid_samples = 0;   // of which valid
+  std::int64_t t_begin_ns = 0, t_end_ns = 0;
+  double sum_vn = 0;       // sum of v.n over the valid samples
+  // Window estimates (meaningful when valid_samples > 0; the answer only when holding).
+  Isometry3 T_sensor_ground = Isometry3::Identity();
+  double height = 0, roll = 0, pitch = 0, heading = 0;  // rad; roll/pitch/yaw of R_ground_sensor
+  double height_std = 0, roll_std = 0, pitch_std = 0, heading_std = 0;
+  // Newest sample alone.
+  double sample_vn = 0;
+};
+
+class GroundWindow {
+ public:
+  explicit GroundWindow(const GroundWindowConfig& config = {});
+  const GroundWindowStatus& add(const GroundSample& sample);
+  void reset();
+  const GroundWindowStatus& status() const { return status_; }
+  const GroundWindowConfig& config() const { return config_; }
+  std::size_t memory_bytes() const { return ring_.capacity() * sizeof(Entry); }
+
+ private:
+  struct Entry {
+    bool valid = false;
+    WindowReason reason = WindowReason::kFilling;
+    std::int64_t stamp_ns = 0;
+    Vec3 n = Vec3::Zero();
+    Vec3 v = Vec3::Zero();
+    double d = 0;
+  };
+  struct Sums {
+    Vec3 n = Vec3::Zero(), v = Vec3::Zero();
+    Mat3 nn = Mat3::Zero(), vv = Mat3::Zero();
+    double d = 0, dd = 0, vn = 0;
+    int valid = 0;
+    void add(const Entry& e, double sign);
+  };
+  void rebuild();
+  void summarise();
+
+  GroundWindowConfig config_;
+  std::vector<Entry> ring_;
+  int head_ = 0;   // next write position
+  int count_ = 0;
+  int updates_ = 0;
+  std::int64_t total_ = 0;             // samples added since reset
+  std::int64_t last_invalid_seq_ = 0;  // sequence number of the newest invalid sample
+  WindowReason last_invalid_reason_ = WindowReason::kFilling;
+  bool has_invalid_ = false;
+  Sums sums_;
+  bool has_prev_ = false;
+  Vec3 prev_p_ = Vec3::Zero();
+  GroundWindowStatus status_;
+};
+
+}  // namespace galibr::gpinit

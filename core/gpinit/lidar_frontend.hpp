@@ -1,0 +1,81 @@
+#pragma once
+// The LiDAR side of GP-init, per scan: deskew + IESKF odometry -> TRAVEL ground segmentation ->
+// above-ground object clusters -> RANSAC ground plane -> pose to ground -> ground window.
+// One object, fed scans in time order; no I/O, no threads, no allocation per scan after warm-up.
+//
+//   gpinit::LidarFrontend front(config);
+//   const gpinit::LidarFrameResult& r = front.process(scan);
+//   r.odometry.T_world_lidar; r.plane; r.T_lidar_ground; r.window.holding / r.window.reason
+//   front.points()   // deskewed cloud (LiDAR frame at r.odometry.stamp_ns)
+//   front.labels()   // per point of points(): ground / non-ground / unlabelled
+//   front.clusters(), front.cluster_points(), front.point_cluster()  // objects for refinement
+//   front.source_index()  // points()[i] came from scan.points[source_index()[i]]
+#include "core/gpinit/ground_window.hpp"
+#include "core/lidar/ground_plane.hpp"
+#include "core/lidar/ieskf_odometry.hpp"
+#include "core/lidar/object_clusters.hpp"
+#include "core/lidar/travel_ground.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace galibr::gpinit {
+
+struct LidarFrontendConfig {
+  lidar::OdometryConfig odometry;
+  lidar::TravelConfig travel;
+  lidar::ClusterConfig clusters;
+  lidar::GroundPlaneConfig plane;
+  GroundWindowConfig window;
+  // Segment in a frame levelled by the last good plane (handles tilted mounts / slopes beyond
+  // TRAVEL's th_normal relative to the LiDAR z). The first scan is levelled by a first pass.
+  bool level_with_last_plane = true;
+  bool clusters_enabled = true;
+};
+
+struct LidarFrameResult {
+  lidar::OdometryResult odometry;
+  lidar::TravelStats ground;
+  lidar::GroundPlane plane;            // this scan's plane (LiDAR frame)
+  bool has_ground_pose = false;        // plane valid
+  Isometry3 T_lidar_ground = Isometry3::Identity();  // this scan alone: heading from its own motion
+  double height = 0, roll = 0, pitch = 0;            // this scan alone (m, rad)
+  GroundWindowStatus window;           // the window after this scan
+  int clusters = 0;
+};
+
+class LidarFrontend {
+ public:
+  explicit LidarFrontend(const LidarFrontendConfig& config = {});
+
+  const LidarFrameResult& process(const LidarScan& scan);
+  void reset();
+
+  const LidarFrameResult& last() const { return result_; }
+  const std::vector<Eigen::Vector3f>& points() const { return odometry_.deskewed(); }
+  const std::vector<std::uint32_t>& source_index() const { return odometry_.source_index(); }
+  const std::vector<lidar::PointLabel>& labels() const { return travel_.labels(); }
+  const std::vector<lidar::ObjectCluster>& clusters() const { return clusterer_.clusters(); }
+  const std::vector<std::uint32_t>& cluster_points() const { return clusterer_.cluster_points(); }
+  const std::vector<std::int32_t>& point_cluster() const { return clusterer_.point_cluster(); }
+  const GroundWindow& window() const { return window_; }
+  const lidar::IeskfOdometry& odometry() const { return odometry_; }
+  const LidarFrontendConfig& config() const { return config_; }
+  // Bytes held by every preallocated buffer (the memory bound after construction).
+  std::size_t memory_bytes() const;
+
+ private:
+  LidarFrontendConfig config_;
+  lidar::IeskfOdometry odometry_;
+  lidar::TravelGroundSegmenter travel_;
+  lidar::ObjectClusterer clusterer_;
+  lidar::GroundPlaneEstimator plane_;
+  GroundWindow window_;
+  LidarFrameResult result_;
+  bool have_level_ = false;
+  Mat3 R_level_ = Mat3::Identity();
+  Isometry3 prev_pose_ = Isometry3::Identity();
+  bool have_prev_ = false;
+};
+
+}  // namespace galibr::gpinit

@@ -1,0 +1,57 @@
+#pragma once
+// The ground plane of one scan: RANSAC over the ground-labelled points near the sensor (the paper's
+// RANSAC), then a least-squares (PCA) refit on the inliers. Deterministic (fixed-seed xorshift), no
+// allocation after construction. The plane is n.x + d = 0 with n the unit normal pointing to the
+// sensor's side, so d > 0 is the sensor's height above the plane.
+#include "core/lidar/travel_ground.hpp"
+#include "core/types.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace galibr::lidar {
+
+struct GroundPlaneConfig {
+  double min_radius = 0.0;          // m, horizontal distance from the sensor (LiDAR xy)
+  double max_radius = 12.0;         // m, only ground close to the sensor (terrain curvature)
+  int iterations = 100;             // RANSAC hypotheses
+  double inlier_threshold = 0.05;   // m
+  int min_inliers = 50;
+  double min_inlier_ratio = 0.5;    // of the candidate points, else the plane is rejected
+  std::size_t max_candidates = 20000;  // uniform stride beyond (bounded cost)
+  std::uint32_t seed = 0x9e3779b9u;
+};
+
+struct GroundPlane {
+  bool valid = false;
+  Vec3 normal = Vec3::UnitZ();  // unit, towards the sensor
+  double d = 0;                 // n.x + d = 0; sensor height above the plane
+  int candidates = 0;
+  int inliers = 0;
+  double rms = 0;               // m, inlier residual RMS after the refit
+  Eigen::Vector4d abcd() const { return {normal.x(), normal.y(), normal.z(), d}; }
+};
+
+// Roll and pitch of the sensor relative to a plane with normal n (sensor frame), with
+// R_ground_sensor = Rz(yaw) Ry(pitch) Rx(roll): n = (-sin p, cos p sin r, cos p cos r).
+inline double plane_roll(const Vec3& n) { return std::atan2(n.y(), n.z()); }
+inline double plane_pitch(const Vec3& n) { return std::atan2(-n.x(), std::hypot(n.y(), n.z())); }
+
+class GroundPlaneEstimator {
+ public:
+  explicit GroundPlaneEstimator(const GroundPlaneConfig& config = {});
+  // pts/labels: the scan (LiDAR frame) and its TRAVEL labels.
+  const GroundPlane& fit(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n);
+  const GroundPlane& last() const { return plane_; }
+  std::size_t memory_bytes() const { return cand_.capacity() * sizeof(Eigen::Vector3f); }
+
+ private:
+  std::uint32_t next();
+  GroundPlaneConfig config_;
+  std::vector<Eigen::Vector3f> cand_;
+  GroundPlane plane_;
+  std::uint32_t state_ = 1;
+};
+
+}  // namespace galibr::lidar

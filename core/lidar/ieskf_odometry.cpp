@@ -1,0 +1,410 @@
+#include "core/lidar/ieskf_odometry.hpp"
+
+#include "core/geometry/se3.hpp"
+#include "core/lidar/deskew.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace galibr::lidar {
+
+namespace {
+
+using geometry::skew;
+using geometry::so3_exp;
+using geometry::so3_log;
+
+Mat3 right_jacobian(const Vec3& phi) {
+  const double th = phi.norm();
+  const Mat3 W = skew(phi);
+  if (th < 1e-6) return Mat3::Identity() - 0.5 * W + W * W / 6.0;
+  return Mat3::Identity() - (1.0 - std::cos(th)) / (th * th) * W + (th - std::sin(th)) / (th * th * th) * W * W;
+}
+
+}  // namespace
+
+IeskfOdometry::IeskfOdometry(const OdometryConfig& config)
+    : config_(config),
+      map_(VoxelMapConfig{config.voxel_size > 0 ? config.voxel_size : 1.0, config.max_points_per_voxel,
+                          config.map_capacity}),
+      downsampler_(std::max<std::size_t>(config.max_scan_points / 2, 1024)) {
+  raw_.reserve(config_.max_scan_points);
+  tau_.reserve(config_.max_scan_points);
+  index_.reserve(config_.max_scan_points);
+  deskewed_.reserve(config_.max_scan_points);
+  insert_.reserve(config_.max_scan_points);
+  range_scratch_.reserve(config_.max_scan_points);
+  first_raw_.reserve(config_.max_scan_points);
+  first_tau_.reserve(config_.max_scan_points);
+  first_deskewed_.reserve(config_.max_scan_points);
+  source_.reserve(config_.max_scan_points);
+  matches_.resize(config_.max_source_points);
+  reset();
+}
+
+void IeskfOdometry::reset() {
+  initialised_ = false;
+  seeded_ = false;
+  updates_ = 0;
+  R_.setIdentity();
+  p_.setZero();
+  v_.setZero();
+  w_.setZero();
+  P_.setZero();
+  result_ = OdometryResult{};
+  voxel_ = config_.voxel_size;
+  map_.clear(voxel_ > 0 ? voxel_ : map_.voxel_size());
+}
+
+std::size_t IeskfOdometry::memory_bytes() const {
+  return map_.memory_bytes() + downsampler_.memory_bytes() + raw_.capacity() * sizeof(Eigen::Vector3f) +
+         tau_.capacity() * sizeof(float) + index_.capacity() * sizeof(std::uint32_t) +
+         deskewed_.capacity() * sizeof(Eigen::Vector3f) + source_.capacity() * sizeof(std::uint32_t) +
+         insert_.capacity() * sizeof(std::uint32_t) + range_scratch_.capacity() * sizeof(float) +
+         matches_.capacity() * sizeof(Match) +
+         (first_raw_.capacity() + first_deskewed_.capacity()) * sizeof(Eigen::Vector3f) +
+         first_tau_.capacity() * sizeof(float);
+}
+
+void IeskfOdometry::load_points(const LidarScan& scan) {
+  raw_.clear();
+  tau_.clear();
+  index_.clear();
+  const float rmin2 = static_cast<float>(config_.min_range * config_.min_range);
+  const float rmax2 = static_cast<float>(config_.max_range * config_.max_range);
+  float tmin = std::numeric_limits<float>::max(), tmax = -std::numeric_limits<float>::max();
+  const std::size_t n = scan.points.size();
+  for (std::size_t i = 0; i < n && raw_.size() < config_.max_scan_points; ++i) {
+    const LidarPoint& q = scan.points[i];
+    const Eigen::Vector3f p(q.x, q.y, q.z);
+    if (!p.allFinite() || !std::isfinite(q.time_s)) continue;
+    const float r2 = p.squaredNorm();
+    if (r2 < rmin2 || r2 > rmax2) continue;
+    raw_.push_back(p);
+    tau_.push_back(q.time_s);
+    index_.push_back(static_cast<std::uint32_t>(i));
+    tmin = std::min(tmin, q.time_s);
+    tmax = std::max(tmax, q.time_s);
+  }
+  const float tmid = raw_.empty() ? 0.0f : 0.5f * (tmin + tmax);
+  for (float& t : tau_) t -= tmid;
+  result_.stamp_ns = scan.stamp_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(tmid) * 1e9));
+  result_.points_in = static_cast<int>(raw_.size());
+}
+
+void IeskfOdometry::choose_voxel_size() {
+  if (config_.voxel_size > 0) {
+    voxel_ = config_.voxel_size;
+  } else if (!raw_.empty()) {
+    range_scratch_.clear();
+    for (const auto& p : raw_) range_scratch_.push_back(p.norm());
+    auto mid = range_scratch_.begin() + static_cast<std::ptrdiff_t>(range_scratch_.size() / 2);
+    std::nth_element(range_scratch_.begin(), mid, range_scratch_.end());
+    voxel_ = std::clamp(static_cast<double>(*mid) / 10.0, config_.auto_voxel_min, config_.auto_voxel_max);
+  } else {
+    voxel_ = config_.auto_voxel_max;
+  }
+  map_.clear(voxel_);
+}
+
+void IeskfOdometry::propagate(double dt) {
+  const Vec3 wdt = w_ * dt;
+  Mat12 F = Mat12::Identity();
+  F.block<3, 3>(0, 0) = so3_exp(-wdt);
+  F.block<3, 3>(0, 9) = right_jacobian(wdt) * dt;
+  F.block<3, 3>(3, 6) = Mat3::Identity() * dt;
+  Mat12 Q = Mat12::Zero();
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  const double qa = config_.accel_psd, qw = config_.angular_accel_psd;
+  Q.block<3, 3>(0, 0) = Mat3::Identity() * qw * dt3 / 3.0;
+  Q.block<3, 3>(0, 9) = Mat3::Identity() * qw * dt2 / 2.0;
+  Q.block<3, 3>(9, 0) = Mat3::Identity() * qw * dt2 / 2.0;
+  Q.block<3, 3>(9, 9) = Mat3::Identity() * qw * dt;
+  Q.block<3, 3>(3, 3) = Mat3::Identity() * qa * dt3 / 3.0;
+  Q.block<3, 3>(3, 6) = Mat3::Identity() * qa * dt2 / 2.0;
+  Q.block<3, 3>(6, 3) = Mat3::Identity() * qa * dt2 / 2.0;
+  Q.block<3, 3>(6, 6) = Mat3::Identity() * qa * dt;
+  R_ = R_ * so3_exp(wdt);
+  p_ = p_ + v_ * dt;
+  P_ = F * P_ * F.transpose() + Q;
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
+                             const Eigen::Vector3f& w) {
+  const Eigen::Matrix3f Rf = R.cast<float>();
+  const Eigen::Vector3f pf = p.cast<float>();
+  const int k = std::clamp(config_.plane_neighbours, 3, 8);
+  const double nd = config_.neighbour_max_dist > 0 ? config_.neighbour_max_dist : 2.0 * voxel_;
+  const float max_d2 = static_cast<float>(nd * nd);
+  const float plane_err = static_cast<float>(config_.plane_max_error);
+  Eigen::Vector3f nb[8];
+  float nd2[8];
+  int matched = 0;
+  for (std::size_t s = 0; s < source_.size(); ++s) {
+    Match& m = matches_[s];
+    m.valid = false;
+    const std::uint32_t i = source_[s];
+    const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
+    const Eigen::Vector3f q = Rf * pb + pf;
+    if (map_.nearest(q, k, max_d2, nb, nd2) < k) continue;
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (int j = 0; j < k; ++j) mean += nb[j];
+    mean /= static_cast<float>(k);
+    Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
+    for (int j = 0; j < k; ++j) {
+      const Eigen::Vector3f e = nb[j] - mean;
+      C += e * e.transpose();
+    }
+    C /= static_cast<float>(k);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+    es.computeDirect(C);
+    const Eigen::Vector3f ev = es.eigenvalues();
+    if (!(ev(1) > 4.0f * ev(0)) || ev(1) < 1e-4f) continue;  // line-like or point-like support
+    const Eigen::Vector3f n = es.eigenvectors().col(0).normalized();
+    const float d = -n.dot(mean);
+    bool planar = true;
+    for (int j = 0; j < k && planar; ++j) planar = std::abs(n.dot(nb[j]) + d) <= plane_err;
+    if (!planar) continue;
+    const float r = n.dot(q) + d;
+    if (std::abs(r) * 9.0f >= std::sqrt(pb.norm())) continue;  // far points may have larger residuals
+    m.normal = n;
+    m.d = d;
+    m.valid = true;
+    ++matched;
+  }
+  return matched;
+}
+
+void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
+                               const Eigen::Vector3f& w, Mat6& A, Vec6& b, double& rms_range2) const {
+  A.setZero();
+  b.setZero();
+  double wsum = 0, r2sum = 0;
+  const Eigen::Matrix3f Rf = R.cast<float>();
+  const Eigen::Vector3f pf = p.cast<float>();
+  const double c2 = config_.robust_scale * config_.robust_scale;
+  for (std::size_t s = 0; s < source_.size(); ++s) {
+    const Match& m = matches_[s];
+    if (!m.valid) continue;
+    const std::uint32_t i = source_[s];
+    const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
+    const Eigen::Vector3f q = Rf * pb + pf;
+    const double r = static_cast<double>(m.normal.dot(q) + m.d);
+    const double wt = 1.0 / (1.0 + r * r / c2);
+    const Vec3 n = m.normal.cast<double>();
+    const Vec3 pbd = pb.cast<double>();
+    Vec6 J;
+    J.head<3>() = pbd.cross(R.transpose() * n);
+    J.tail<3>() = n;
+    A.selfadjointView<Eigen::Upper>().rankUpdate(J, wt);
+    b += wt * r * J;
+    wsum += wt;
+    r2sum += wt * pbd.squaredNorm();
+  }
+  A = A.selfadjointView<Eigen::Upper>();
+  rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
+}
+
+void IeskfOdometry::update() {
+  const Mat3 R0 = R_;
+  const Vec3 p0 = p_, v0 = v_, w0 = w_;
+  const Mat12 P0inv = P_.ldlt().solve(Mat12::Identity());
+  const double inv_s2 = 1.0 / (config_.measurement_sigma * config_.measurement_sigma);
+  bool need_assoc = true;
+  bool fresh = false;
+  int associations = 0;
+  Mat12 S = P0inv;
+  result_.converged = false;
+  result_.iterations = 0;
+  result_.weak_count = 0;
+  result_.degenerate = false;
+  // The first updates start from an unknown velocity: deskew and pose converge jointly, slowly.
+  const int max_it = updates_ < 3 ? 4 * config_.max_iterations : config_.max_iterations;
+  const int max_assoc = updates_ < 3 ? 4 * config_.max_associations : config_.max_associations;
+  ++updates_;
+  for (int it = 0; it < max_it; ++it) {
+    const Eigen::Vector3f v_body = (R_.transpose() * v_).cast<float>();
+    const Eigen::Vector3f wf = w_.cast<float>();
+    fresh = false;
+    if (need_assoc) {
+      result_.matched_points = associate(R_, p_, v_body, wf);
+      ++associations;
+      need_assoc = false;
+      fresh = true;
+    }
+    result_.iterations = it + 1;
+    if (result_.matched_points < config_.min_matches) {
+      // Nothing to register against: keep the prediction, report it.
+      result_.degenerate = true;
+      result_.weak_count = 6;
+      result_.information.fill(0.0);
+      for (int k = 0; k < 6; ++k) {
+        result_.weak[k] = WeakDirection{};
+        if (k < 3) result_.weak[k].rotation(k) = 1.0; else result_.weak[k].translation(k - 3) = 1.0;
+      }
+      R_ = R0;
+      p_ = p0;
+      v_ = v0;
+      w_ = w0;
+      S = P0inv;
+      break;
+    }
+    Mat6 A;
+    Vec6 b;
+    double rms2 = 1.0;
+    accumulate(R_, p_, v_body, wf, A, b, rms2);
+    // Degeneracy analysis in point equivalents: rotation scaled by the RMS range.
+    const double L = std::sqrt(std::max(rms2, 1e-6));
+    Vec6 dscale;
+    dscale << 1.0 / L, 1.0 / L, 1.0 / L, 1.0, 1.0, 1.0;
+    const Mat6 As = dscale.asDiagonal() * A * dscale.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Mat6> es(As);
+    Vec6 bs = dscale.asDiagonal() * b;
+    Mat6 As_kept = As;
+    int weak = 0;
+    for (int k = 0; k < 6; ++k) {
+      result_.information[k] = es.eigenvalues()(k);
+      if (es.eigenvalues()(k) < config_.degeneracy_min_info) {
+        const Vec6 u = es.eigenvectors().col(k);
+        if (config_.remap_degenerate) {
+          As_kept -= es.eigenvalues()(k) * u * u.transpose();
+          bs -= u * u.dot(bs);
+        }
+        WeakDirection& wd = result_.weak[weak++];
+        wd.rotation = u.head<3>();
+        wd.translation = R_.transpose() * u.tail<3>();
+        wd.information = es.eigenvalues()(k);
+      }
+    }
+    result_.weak_count = weak;
+    result_.degenerate = weak > 0;
+    result_.scale_m = L;
+    Vec6 inv_d;
+    inv_d << L, L, L, 1.0, 1.0, 1.0;
+    const Mat6 A_kept = inv_d.asDiagonal() * As_kept * inv_d.asDiagonal();
+    const Vec6 b_kept = inv_d.asDiagonal() * bs;
+    // Gauss-Newton step on the MAP cost (information form of the iterated Kalman update).
+    Vec12 dx;
+    dx.segment<3>(0) = so3_log(R0.transpose() * R_);
+    dx.segment<3>(3) = p_ - p0;
+    dx.segment<3>(6) = v_ - v0;
+    dx.segment<3>(9) = w_ - w0;
+    S = P0inv;
+    S.topLeftCorner<6, 6>() += A_kept * inv_s2;
+    Vec12 g = P0inv * dx;
+    g.head<6>() += b_kept * inv_s2;
+    const Vec12 step = -S.ldlt().solve(g);
+    R_ = R_ * so3_exp(step.segment<3>(0));
+    p_ += step.segment<3>(3);
+    v_ += step.segment<3>(6);
+    w_ += step.segment<3>(9);
+    const bool conv = step.segment<3>(0).norm() < config_.converge_rotation &&
+                      step.segment<3>(3).norm() < config_.converge_translation;
+    if (conv) {
+      if (fresh || associations >= max_assoc) {
+        result_.converged = true;
+        break;
+      }
+      need_assoc = true;
+    }
+  }
+  P_ = S.ldlt().solve(Mat12::Identity());
+  P_ = 0.5 * (P_ + P_.transpose());
+  R_ = geometry::nearest_rotation(R_);
+}
+
+void IeskfOdometry::insert_map() {
+  downsampler_.run(deskewed_.data(), deskewed_.size(), config_.map_voxel_factor * voxel_, insert_);
+  const Eigen::Matrix3f Rf = R_.cast<float>();
+  const Eigen::Vector3f pf = p_.cast<float>();
+  for (std::uint32_t i : insert_) map_.insert(Rf * deskewed_[i] + pf);
+}
+
+const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
+  load_points(scan);
+  result_.frame_id = scan.frame_id;
+  result_.first_scan = !initialised_;
+  if (!initialised_) {
+    choose_voxel_size();
+    P_.setZero();
+    P_.block<3, 3>(0, 0) = Mat3::Identity() * 1e-8;
+    P_.block<3, 3>(3, 3) = Mat3::Identity() * 1e-8;
+    P_.block<3, 3>(6, 6) = Mat3::Identity() * config_.init_velocity_sigma * config_.init_velocity_sigma;
+    P_.block<3, 3>(9, 9) = Mat3::Identity() * config_.init_rate_sigma * config_.init_rate_sigma;
+  }
+  result_.voxel_size = voxel_;
+
+  // Source points: voxel downsample of the raw points, stride-capped.
+  downsampler_.run(raw_.data(), raw_.size(), config_.source_voxel_factor * voxel_, source_);
+  if (source_.size() > config_.max_source_points) {
+    const std::size_t n = source_.size();
+    const std::size_t m = config_.max_source_points;
+    for (std::size_t j = 0; j < m; ++j) source_[j] = source_[j * n / m];
+    source_.resize(m);
+  }
+  result_.source_points = static_cast<int>(source_.size());
+
+  const bool second = initialised_ && !seeded_;
+  if (initialised_) {
+    double dt = static_cast<double>(result_.stamp_ns - last_stamp_ns_) * 1e-9;
+    if (!(dt > 1e-4)) dt = config_.nominal_scan_period;
+    propagate(dt);
+    if (second) {
+      // The first scan entered the map before any motion was known (not deskewed). With the second
+      // scan, the twist becomes observable: alternate "deskew the first scan with the current twist,
+      // rebuild the map from it" and "register the second scan", a few times.
+      const Mat3 R0 = R_;
+      const Vec3 p0 = p_, v0 = v_, w0 = w_;
+      const Mat12 P0 = P_;
+      for (int pass = 0; pass < 3; ++pass) {
+        const Eigen::Vector3f vb = v_.cast<float>();  // world = first LiDAR frame
+        const Eigen::Vector3f wf = w_.cast<float>();
+        first_deskewed_.resize(first_raw_.size());
+        deskew(first_raw_.data(), first_tau_.data(), first_raw_.size(), vb, wf, first_deskewed_.data());
+        map_.clear(voxel_);
+        downsampler_.run(first_deskewed_.data(), first_deskewed_.size(), config_.map_voxel_factor * voxel_, insert_);
+        for (std::uint32_t i : insert_) map_.insert(first_deskewed_[i]);
+        R_ = R0;
+        p_ = p0;
+        v_ = pass == 0 ? v0 : v_;
+        w_ = pass == 0 ? w0 : w_;
+        P_ = P0;
+        update();
+      }
+      seeded_ = true;
+    } else {
+      update();
+    }
+  } else {
+    first_raw_.assign(raw_.begin(), raw_.end());
+    first_tau_.assign(tau_.begin(), tau_.end());
+    result_.matched_points = 0;
+    result_.iterations = 0;
+    result_.converged = true;
+    result_.degenerate = false;
+    result_.weak_count = 0;
+  }
+
+  // Deskew the whole cloud with the final twist.
+  deskewed_.resize(raw_.size());
+  deskew(raw_.data(), tau_.data(), raw_.size(), (R_.transpose() * v_).cast<float>(), w_.cast<float>(),
+         deskewed_.data());
+  insert_map();
+
+  last_stamp_ns_ = result_.stamp_ns;
+  initialised_ = true;
+  result_.T_world_lidar.linear() = R_;
+  result_.T_world_lidar.translation() = p_;
+  result_.velocity_world = v_;
+  result_.angular_velocity = w_;
+  result_.pose_covariance = P_.topLeftCorner<6, 6>();
+  result_.map_voxels = map_.size();
+  return result_;
+}
+
+}  // namespace galibr::lidar

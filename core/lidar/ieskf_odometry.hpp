@@ -1,0 +1,164 @@
+#pragma once
+// LiDAR-only odometry: iterated error-state Kalman filter (IESKF) with a constant-velocity model,
+// per-point deskew from the motion model, point-to-plane residuals against a fixed-capacity voxel map,
+// and degeneracy detection (the weak directions of the update's information are reported per scan;
+// optionally the update leaves them to the prediction).
+//
+// State (world = LiDAR frame of the first scan): R (world<-lidar), p (lidar origin in world),
+// v (linear velocity, world), w (angular velocity, lidar frame). Error state [dtheta, dp, dv, dw]
+// (12), right perturbation on R. The state refers to the scan's reference time: the middle of the
+// sweep (stamp_ns + (min time_s + max time_s) / 2); deskewed points are expressed there.
+//
+// Per scan: range filter -> voxel downsample (source) -> CV propagation -> iterated update
+// (re-deskew source points with the current twist, nearest 5 map points, PCA plane, robust
+// point-to-plane residuals, Gauss-Newton step on the MAP cost; re-associate after each converged step)
+// -> degeneracy analysis of the 6x6 pose information -> deskew the full cloud -> map insertion.
+// No allocation per scan after construction (buffers sized by OdometryConfig).
+#include "core/lidar/voxel_downsample.hpp"
+#include "core/lidar/voxel_map.hpp"
+#include "core/types.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace galibr::lidar {
+
+struct OdometryConfig {
+  // Geometry scale. voxel_size is the map voxel edge; 0 = automatic from the first scan:
+  // clamp(median range / 10, auto_voxel_min, auto_voxel_max) (about 1 m for a car LiDAR on a road,
+  // 0.3-0.5 m for a legged robot close to the ground).
+  double voxel_size = 0.0;
+  double auto_voxel_min = 0.25;  // m
+  double auto_voxel_max = 1.0;   // m
+  double source_voxel_factor = 1.5;  // registered points: one per (factor * voxel_size) voxel
+  double map_voxel_factor = 0.5;     // points inserted in the map: one per (factor * voxel_size)
+  double min_range = 1.0;            // m, drops the robot body / blind zone
+  double max_range = 120.0;          // m
+  // Memory bounds (all preallocated at construction).
+  std::size_t max_scan_points = 262144;  // points per scan kept (extra points are ignored)
+  std::size_t max_source_points = 8000;  // registered points per scan (uniform stride beyond)
+  int max_points_per_voxel = 10;         // map voxel cap
+  std::size_t map_capacity = 100000;     // map voxels (LRU eviction beyond)
+  // Association and residuals.
+  int plane_neighbours = 5;          // k nearest map points for a plane
+  double plane_max_error = 0.1;      // m, every neighbour must lie this close to its plane
+  double neighbour_max_dist = 0.0;   // m, gate on the k-th neighbour; 0 = 2 * voxel_size
+  double robust_scale = 0.1;         // m, Cauchy kernel scale on point-to-plane residuals
+  // Filter.
+  double measurement_sigma = 0.05;   // m, point-to-plane residual noise
+  double accel_psd = 4.0;            // (m/s^2)^2/Hz, white linear acceleration
+  double angular_accel_psd = 4.0;    // (rad/s^2)^2/Hz, white angular acceleration
+  double init_velocity_sigma = 3.0;  // m/s, first scan (motion unknown)
+  double init_rate_sigma = 1.0;      // rad/s
+  double nominal_scan_period = 0.1;  // s, used when stamps do not advance
+  int max_iterations = 10;
+  int max_associations = 4;
+  double converge_rotation = 1e-5;   // rad, step norm
+  double converge_translation = 1e-4;  // m
+  // Degeneracy: eigenvalues of the 6x6 pose information in point equivalents (rotation scaled by
+  // the RMS range of the matched points); directions below this are degenerate.
+  double degeneracy_min_info = 10.0;
+  // Drop the measured information along degenerate directions (solution remapping: those directions
+  // follow the constant-velocity prediction). Off by default: the filter's prior already weighs them.
+  bool remap_degenerate = false;
+  int min_matches = 30;  // fewer matched points: no update at all (prediction only, degenerate)
+};
+
+// A direction the scan did not constrain. rotation/translation are the two halves of a unit 6-vector
+// (rotation scaled by scale_m: translation-equivalent metres at that range), in the LiDAR frame.
+struct WeakDirection {
+  Vec3 rotation = Vec3::Zero();
+  Vec3 translation = Vec3::Zero();
+  double information = 0;  // point equivalents
+};
+
+struct OdometryResult {
+  std::uint32_t frame_id = 0;
+  std::int64_t stamp_ns = 0;  // reference time of the state (sweep middle)
+  Isometry3 T_world_lidar = Isometry3::Identity();
+  Vec3 velocity_world = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();  // LiDAR frame
+  Eigen::Matrix<double, 6, 6> pose_covariance = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp]
+  bool first_scan = false;
+  bool converged = false;
+  bool degenerate = false;
+  int iterations = 0;
+  int points_in = 0;        // after the range filter
+  int source_points = 0;    // registered
+  int matched_points = 0;   // with a valid plane at the last association
+  double voxel_size = 0;
+  double scale_m = 0;       // rotation scale of the degeneracy analysis
+  std::array<double, 6> information{};  // eigenvalues of the pose information (ascending)
+  int weak_count = 0;
+  std::array<WeakDirection, 6> weak{};
+  std::size_t map_voxels = 0;
+};
+
+class IeskfOdometry {
+ public:
+  explicit IeskfOdometry(const OdometryConfig& config = {});
+
+  // Registers one scan (time order). The result stays valid until the next call.
+  const OdometryResult& process(const LidarScan& scan);
+  void reset();
+
+  const OdometryResult& last() const { return result_; }
+  // Every point of the last scan that passed the range filter, deskewed to the reference time, in
+  // the LiDAR frame; source_index()[i] is its index in scan.points.
+  const std::vector<Eigen::Vector3f>& deskewed() const { return deskewed_; }
+  const std::vector<std::uint32_t>& source_index() const { return index_; }
+  const VoxelMap& map() const { return map_; }
+  const OdometryConfig& config() const { return config_; }
+  std::size_t memory_bytes() const;
+
+ private:
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
+  using Vec12 = Eigen::Matrix<double, 12, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+  void load_points(const LidarScan& scan);
+  void choose_voxel_size();
+  void propagate(double dt);
+  int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w);
+  void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
+                  Mat6& A, Vec6& b, double& rms_range2) const;
+  void update();
+  void insert_map();
+
+  OdometryConfig config_;
+  VoxelMap map_;
+  VoxelDownsampler downsampler_;
+  OdometryResult result_;
+  bool initialised_ = false;
+  bool seeded_ = false;
+  int updates_ = 0;  // map rebuilt from the second (deskewed) scan
+  std::int64_t last_stamp_ns_ = 0;
+  double voxel_ = 0;
+
+  // State.
+  Mat3 R_ = Mat3::Identity();
+  Vec3 p_ = Vec3::Zero(), v_ = Vec3::Zero(), w_ = Vec3::Zero();
+  Mat12 P_ = Mat12::Identity();
+
+  // Per-scan buffers (preallocated).
+  std::vector<Eigen::Vector3f> raw_;       // range-filtered raw points
+  std::vector<float> tau_;                 // time relative to the reference time
+  std::vector<std::uint32_t> index_;       // index in scan.points
+  std::vector<Eigen::Vector3f> deskewed_;  // deskewed raw_
+  std::vector<std::uint32_t> source_;      // indices into raw_
+  std::vector<std::uint32_t> insert_;      // indices into deskewed_
+  std::vector<float> range_scratch_;
+  std::vector<Eigen::Vector3f> first_raw_, first_deskewed_;  // the first scan, re-deskewed at the second
+  std::vector<float> first_tau_;
+  struct Match {
+    Eigen::Vector3f normal;  // world
+    float d = 0;             // n.x + d = 0
+    bool valid = false;
+  };
+  std::vector<Match> matches_;
+};
+
+}  // namespace galibr::lidar

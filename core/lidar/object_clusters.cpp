@@ -1,0 +1,157 @@
+#include "core/lidar/object_clusters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace galibr::lidar {
+
+ObjectClusterer::ObjectClusterer(const ClusterConfig& config) : config_(config) {
+  std::size_t slots = 1;
+  while (slots < 2 * config_.max_voxels) slots <<= 1;
+  table_.assign(slots, Slot{0, 0, 0, 0, 0});
+  mask_ = static_cast<std::uint32_t>(slots - 1);
+  voxel_key_.reserve(config_.max_voxels);
+  parent_.reserve(config_.max_voxels);
+  voxel_count_.reserve(config_.max_voxels);
+  root_cluster_.reserve(config_.max_voxels);
+  order_.reserve(config_.max_voxels);
+  point_voxel_.reserve(config_.max_input_points);
+  point_cluster_.reserve(config_.max_input_points);
+  cluster_points_.reserve(config_.max_input_points);
+  clusters_.reserve(config_.max_clusters);
+}
+
+std::size_t ObjectClusterer::memory_bytes() const {
+  return table_.capacity() * sizeof(Slot) + voxel_key_.capacity() * sizeof(Eigen::Vector3i) +
+         (parent_.capacity() + voxel_count_.capacity() + order_.capacity()) * sizeof(std::uint32_t) +
+         root_cluster_.capacity() * sizeof(std::int32_t) +
+         (point_voxel_.capacity() + point_cluster_.capacity()) * sizeof(std::int32_t) +
+         cluster_points_.capacity() * sizeof(std::uint32_t) + clusters_.capacity() * sizeof(ObjectCluster);
+}
+
+std::uint32_t ObjectClusterer::hash(std::int32_t x, std::int32_t y, std::int32_t z) const {
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u ^ static_cast<std::uint32_t>(y) * 19349669u ^
+                    static_cast<std::uint32_t>(z) * 83492791u;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  return h & mask_;
+}
+
+std::int32_t ObjectClusterer::lookup(std::int32_t x, std::int32_t y, std::int32_t z) const {
+  std::uint32_t s = hash(x, y, z);
+  while (table_[s].gen == gen_) {
+    if (table_[s].x == x && table_[s].y == y && table_[s].z == z) return static_cast<std::int32_t>(table_[s].voxel);
+    s = (s + 1) & mask_;
+  }
+  return -1;
+}
+
+std::uint32_t ObjectClusterer::find_root(std::uint32_t v) {
+  while (parent_[v] != v) {
+    parent_[v] = parent_[parent_[v]];
+    v = parent_[v];
+  }
+  return v;
+}
+
+void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n) {
+  n = std::min(n, config_.max_input_points);
+  if (++gen_ == 0) {
+    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0, 0});
+    gen_ = 1;
+  }
+  voxel_key_.clear();
+  parent_.clear();
+  point_voxel_.assign(n, -1);
+  point_cluster_.assign(n, -1);
+  cluster_points_.clear();
+  clusters_.clear();
+  const float inv = static_cast<float>(1.0 / config_.voxel_size);
+  const float rmax2 = static_cast<float>(config_.max_range * config_.max_range);
+  // 1. Occupied voxels.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] != PointLabel::kNonGround) continue;
+    const Eigen::Vector3f& p = pts[i];
+    if (p.squaredNorm() > rmax2) continue;
+    const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
+    const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
+    const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
+    std::uint32_t s = hash(x, y, z);
+    std::int32_t v = -1;
+    while (table_[s].gen == gen_) {
+      if (table_[s].x == x && table_[s].y == y && table_[s].z == z) {
+        v = static_cast<std::int32_t>(table_[s].voxel);
+        break;
+      }
+      s = (s + 1) & mask_;
+    }
+    if (v < 0) {
+      if (voxel_key_.size() >= config_.max_voxels) continue;
+      v = static_cast<std::int32_t>(voxel_key_.size());
+      table_[s] = Slot{x, y, z, gen_, static_cast<std::uint32_t>(v)};
+      voxel_key_.emplace_back(x, y, z);
+      parent_.push_back(static_cast<std::uint32_t>(v));
+    }
+    point_voxel_[i] = v;
+  }
+  // 2. Union over the 13 "forward" neighbours (the other 13 are covered symmetrically).
+  const std::size_t nv = voxel_key_.size();
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Eigen::Vector3i& k = voxel_key_[v];
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx < 0 || (dx == 0 && dy < 0) || (dx == 0 && dy == 0 && dz <= 0)) continue;
+          const std::int32_t u = lookup(k.x() + dx, k.y() + dy, k.z() + dz);
+          if (u < 0) continue;
+          const std::uint32_t a = find_root(static_cast<std::uint32_t>(v));
+          const std::uint32_t b = find_root(static_cast<std::uint32_t>(u));
+          if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+        }
+  }
+  // 3. Component sizes, kept components (largest first when over max_clusters).
+  voxel_count_.assign(nv, 0u);
+  for (std::size_t i = 0; i < n; ++i)
+    if (point_voxel_[i] >= 0) ++voxel_count_[find_root(static_cast<std::uint32_t>(point_voxel_[i]))];
+  order_.clear();
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::uint32_t c = voxel_count_[v];
+    if (parent_[v] == v && c >= static_cast<std::uint32_t>(config_.min_points) &&
+        c <= static_cast<std::uint32_t>(config_.max_points))
+      order_.push_back(static_cast<std::uint32_t>(v));
+  }
+  if (order_.size() > config_.max_clusters) {
+    std::nth_element(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(config_.max_clusters), order_.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return voxel_count_[a] > voxel_count_[b]; });
+    order_.resize(config_.max_clusters);
+  }
+  root_cluster_.assign(nv, -1);
+  std::uint32_t offset = 0;
+  for (std::size_t c = 0; c < order_.size(); ++c) {
+    root_cluster_[order_[c]] = static_cast<std::int32_t>(c);
+    ObjectCluster cl;
+    cl.first = offset;
+    cl.count = 0;
+    cl.min = Eigen::Vector3f::Constant(1e30f);
+    cl.max = Eigen::Vector3f::Constant(-1e30f);
+    offset += voxel_count_[order_[c]];
+    clusters_.push_back(cl);
+  }
+  cluster_points_.resize(offset);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (point_voxel_[i] < 0) continue;
+    const std::int32_t c = root_cluster_[find_root(static_cast<std::uint32_t>(point_voxel_[i]))];
+    if (c < 0) continue;
+    ObjectCluster& cl = clusters_[static_cast<std::size_t>(c)];
+    cluster_points_[cl.first + cl.count++] = static_cast<std::uint32_t>(i);
+    cl.min = cl.min.cwiseMin(pts[i]);
+    cl.max = cl.max.cwiseMax(pts[i]);
+    cl.centroid += pts[i];
+    point_cluster_[i] = c;
+  }
+  for (auto& cl : clusters_)
+    if (cl.count) cl.centroid /= static_cast<float>(cl.count);
+}
+
+}  // namespace galibr::lidar

@@ -1,0 +1,210 @@
+#include "core/lidar/voxel_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace galibr::lidar {
+
+VoxelMap::VoxelMap(const VoxelMapConfig& config) {
+  if (config.capacity == 0 || config.capacity > (1u << 30))
+    throw std::invalid_argument("VoxelMap: capacity must be in 1..2^30");
+  if (config.max_points_per_voxel < 1 || config.max_points_per_voxel > 64)
+    throw std::invalid_argument("VoxelMap: max_points_per_voxel must be in 1..64");
+  if (!(config.voxel_size > 0)) throw std::invalid_argument("VoxelMap: voxel_size must be > 0");
+  capacity_ = config.capacity;
+  max_points_ = config.max_points_per_voxel;
+  std::size_t slots = 1;
+  while (slots < 2 * capacity_) slots <<= 1;
+  mask_ = static_cast<std::uint32_t>(slots - 1);
+  keys_.resize(capacity_);
+  counts_.resize(capacity_);
+  points_.resize(capacity_ * static_cast<std::size_t>(max_points_));
+  prev_.resize(capacity_);
+  next_.resize(capacity_);
+  slot_of_.resize(capacity_);
+  slots_.resize(slots);
+  clear(config.voxel_size);
+}
+
+void VoxelMap::clear() { clear(voxel_size_); }
+
+void VoxelMap::clear(double voxel_size) {
+  if (!(voxel_size > 0)) throw std::invalid_argument("VoxelMap: voxel_size must be > 0");
+  voxel_size_ = voxel_size;
+  inv_voxel_ = static_cast<float>(1.0 / voxel_size);
+  const double spacing = voxel_size / std::sqrt(static_cast<double>(max_points_));
+  min_spacing2_ = static_cast<float>(spacing * spacing);
+  std::fill(slots_.begin(), slots_.end(), kNone);
+  std::fill(counts_.begin(), counts_.end(), 0);
+  size_ = 0;
+  evictions_ = 0;
+  head_ = tail_ = kNone;
+  // Free list 0 -> 1 -> ... -> capacity-1.
+  for (std::size_t i = 0; i < capacity_; ++i)
+    next_[i] = (i + 1 < capacity_) ? static_cast<std::uint32_t>(i + 1) : kNone;
+  free_head_ = 0;
+}
+
+VoxelMap::Key VoxelMap::key_of(const Point& p) const {
+  return {static_cast<std::int32_t>(std::floor(p.x() * inv_voxel_)),
+          static_cast<std::int32_t>(std::floor(p.y() * inv_voxel_)),
+          static_cast<std::int32_t>(std::floor(p.z() * inv_voxel_))};
+}
+
+std::uint32_t VoxelMap::hash(const Key& k) const {
+  const std::uint32_t h = static_cast<std::uint32_t>(k.x) * 73856093u ^
+                          static_cast<std::uint32_t>(k.y) * 19349669u ^
+                          static_cast<std::uint32_t>(k.z) * 83492791u;
+  // Final avalanche so that the low bits used by the mask are well mixed.
+  std::uint32_t x = h;
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  return x & mask_;
+}
+
+std::uint32_t VoxelMap::find(const Key& k) const {
+  std::uint32_t s = hash(k);
+  while (true) {
+    const std::uint32_t v = slots_[s];
+    if (v == kNone) return kNone;
+    if (keys_[v] == k) return v;
+    s = (s + 1) & mask_;
+  }
+}
+
+void VoxelMap::erase_slot(std::uint32_t slot) {
+  // Backward-shift deletion keeps probe chains intact without tombstones.
+  std::uint32_t hole = slot;
+  std::uint32_t s = (slot + 1) & mask_;
+  slots_[hole] = kNone;
+  while (slots_[s] != kNone) {
+    const std::uint32_t v = slots_[s];
+    const std::uint32_t home = hash(keys_[v]);
+    // Move v into the hole if its home position is not cyclically in (hole, s].
+    const bool in_range = (hole <= s) ? (home > hole && home <= s) : (home > hole || home <= s);
+    if (!in_range) {
+      slots_[hole] = v;
+      slot_of_[v] = hole;
+      slots_[s] = kNone;
+      hole = s;
+    }
+    s = (s + 1) & mask_;
+  }
+}
+
+void VoxelMap::unlink(std::uint32_t v) {
+  const std::uint32_t p = prev_[v], n = next_[v];
+  if (p != kNone) next_[p] = n; else head_ = n;
+  if (n != kNone) prev_[n] = p; else tail_ = p;
+}
+
+void VoxelMap::push_front(std::uint32_t v) {
+  prev_[v] = kNone;
+  next_[v] = head_;
+  if (head_ != kNone) prev_[head_] = v;
+  head_ = v;
+  if (tail_ == kNone) tail_ = v;
+}
+
+std::uint32_t VoxelMap::allocate(const Key& k) {
+  if (free_head_ == kNone) {
+    // Evict the least recently used voxel.
+    const std::uint32_t victim = tail_;
+    unlink(victim);
+    erase_slot(slot_of_[victim]);
+    counts_[victim] = 0;
+    --size_;
+    ++evictions_;
+    next_[victim] = free_head_;
+    free_head_ = victim;
+  }
+  const std::uint32_t v = free_head_;
+  free_head_ = next_[v];
+  keys_[v] = k;
+  counts_[v] = 0;
+  std::uint32_t s = hash(k);
+  while (slots_[s] != kNone) s = (s + 1) & mask_;
+  slots_[s] = v;
+  slot_of_[v] = s;
+  push_front(v);
+  ++size_;
+  return v;
+}
+
+bool VoxelMap::insert(const Point& p) {
+  if (!p.allFinite()) return false;
+  const Key k = key_of(p);
+  std::uint32_t v = find(k);
+  if (v == kNone) {
+    v = allocate(k);
+  } else if (head_ != v) {
+    unlink(v);
+    push_front(v);
+  }
+  const int n = counts_[v];
+  if (n >= max_points_) return false;
+  Point* pts = &points_[static_cast<std::size_t>(v) * static_cast<std::size_t>(max_points_)];
+  for (int i = 0; i < n; ++i)
+    if ((pts[i] - p).squaredNorm() < min_spacing2_) return false;
+  pts[n] = p;
+  counts_[v] = static_cast<std::uint8_t>(n + 1);
+  return true;
+}
+
+int VoxelMap::nearest(const Point& q, int k, float max_dist2, Point* out, float* out_dist2) const {
+  k = std::clamp(k, 1, 8);
+  int found = 0;
+  const float fx = q.x() * inv_voxel_, fy = q.y() * inv_voxel_, fz = q.z() * inv_voxel_;
+  const std::int32_t kx = static_cast<std::int32_t>(std::floor(fx));
+  const std::int32_t ky = static_cast<std::int32_t>(std::floor(fy));
+  const std::int32_t kz = static_cast<std::int32_t>(std::floor(fz));
+  const std::int32_t dx = (fx - static_cast<float>(kx)) < 0.5f ? -1 : 1;
+  const std::int32_t dy = (fy - static_cast<float>(ky)) < 0.5f ? -1 : 1;
+  const std::int32_t dz = (fz - static_cast<float>(kz)) < 0.5f ? -1 : 1;
+  for (int i = 0; i < 8; ++i) {
+    const Key key{kx + ((i & 1) ? dx : 0), ky + ((i & 2) ? dy : 0), kz + ((i & 4) ? dz : 0)};
+    const std::uint32_t v = find(key);
+    if (v == kNone) continue;
+    const Point* pts = &points_[static_cast<std::size_t>(v) * static_cast<std::size_t>(max_points_)];
+    for (int j = 0; j < counts_[v]; ++j) {
+      const float d2 = (pts[j] - q).squaredNorm();
+      if (d2 >= max_dist2) continue;
+      if (found == k && d2 >= out_dist2[k - 1]) continue;
+      int pos = (found < k) ? found++ : k - 1;
+      while (pos > 0 && out_dist2[pos - 1] > d2) {
+        out_dist2[pos] = out_dist2[pos - 1];
+        out[pos] = out[pos - 1];
+        --pos;
+      }
+      out_dist2[pos] = d2;
+      out[pos] = pts[j];
+    }
+  }
+  return found;
+}
+
+std::size_t VoxelMap::point_count() const {
+  std::size_t n = 0;
+  for (std::uint32_t v = head_; v != kNone; v = next_[v]) n += counts_[v];
+  return n;
+}
+
+std::size_t VoxelMap::memory_bytes() const {
+  return keys_.capacity() * sizeof(Key) + counts_.capacity() + points_.capacity() * sizeof(Point) +
+         (prev_.capacity() + next_.capacity() + slot_of_.capacity() + slots_.capacity()) *
+             sizeof(std::uint32_t);
+}
+
+bool VoxelMap::oldest_key(int* x, int* y, int* z) const {
+  if (tail_ == kNone) return false;
+  *x = keys_[tail_].x;
+  *y = keys_[tail_].y;
+  *z = keys_[tail_].z;
+  return true;
+}
+
+bool VoxelMap::contains_voxel(int x, int y, int z) const { return find(Key{x, y, z}) != kNone; }
+
+}  // namespace galibr::lidar

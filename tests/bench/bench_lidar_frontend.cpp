@@ -1,0 +1,134 @@
+// Per-scan latency of the LiDAR GP-init front end on one core (deskew + IESKF odometry + TRAVEL ground
+// + object clusters + RANSAC plane + window), on the shared KITTI HDL-64 scans and on simulated
+// OS0-128 1024x10 sweeps of a quadruped walking through a yard. Reports the median per scan
+// (counter median_ms) next to Google Benchmark's mean.
+//   build-D/bin/bench_lidar_frontend [--benchmark_filter=Kitti]
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/lidar_frontend.hpp"
+#include "core/lidar/ieskf_odometry.hpp"
+#include "tests/core/lidar_test_scene.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+namespace {
+
+using namespace galibr;
+
+std::vector<LidarScan> kitti_scans() {
+  std::vector<LidarScan> scans;
+  const std::filesystem::path dir =
+      std::filesystem::path(GALIBR_SHARED_DATA) / "kitti_raw_2011_09_26/2011_09_26/sfnd_sync/velodyne_points/data";
+  if (!std::filesystem::exists(dir)) return scans;
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".bin") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  const double pi = geometry::kPi;
+  for (std::size_t k = 0; k < files.size() && k < 50; ++k) {
+    std::ifstream in(files[k], std::ios::binary | std::ios::ate);
+    const auto bytes = static_cast<std::size_t>(in.tellg());
+    in.seekg(0);
+    std::vector<float> v(bytes / 4);
+    in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(v.size() * 4));
+    LidarScan s;
+    s.frame_id = static_cast<std::uint32_t>(k);
+    s.stamp_ns = static_cast<std::int64_t>(k) * 100000000;
+    for (std::size_t i = 0; i + 3 < v.size(); i += 4) {
+      LidarPoint p;
+      p.x = v[i];
+      p.y = v[i + 1];
+      p.z = v[i + 2];
+      p.intensity = v[i + 3];
+      p.time_s = static_cast<float>(0.05 * (-std::atan2(static_cast<double>(p.y), static_cast<double>(p.x)) / pi + 1.0));
+      s.points.push_back(p);
+    }
+    scans.push_back(std::move(s));
+  }
+  return scans;
+}
+
+std::vector<LidarScan> os0_scans() {
+  const test::Scene scene = test::make_yard_scene(21);
+  test::SpinningLidar lidar;
+  lidar.rings = 128;
+  lidar.columns = 1024;
+  lidar.min_elevation_deg = -45;
+  lidar.max_elevation_deg = 45;
+  lidar.range_noise = 0.01;
+  lidar.max_range = 60;
+  const test::PoseFn pose = [](double t) {
+    const double ph = 2 * geometry::kPi * 2.0 * t;
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(0.8 * t, 0.0, 0.5 + 0.02 * std::sin(ph));
+    T.linear() = geometry::rpy_to_rotation(
+        Vec3(geometry::deg2rad(2.0) * std::sin(ph), geometry::deg2rad(2.0) * std::cos(ph), 0.05 * t));
+    return T;
+  };
+  std::mt19937 rng(1);
+  std::vector<LidarScan> scans;
+  for (int k = 0; k < 40; ++k) scans.push_back(test::simulate_scan(scene, lidar, pose, 0.1 * k, k, &rng));
+  return scans;
+}
+
+template <typename Stage>
+void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& stage) {
+  if (scans.empty()) {
+    state.SkipWithError("no scans (shared data missing)");
+    return;
+  }
+  std::vector<double> ms;
+  std::size_t k = 0;
+  for (int w = 0; w < 3; ++w) stage.process(scans[k++]);  // warm-up: first scans initialise
+  for (auto _ : state) {
+    if (k == scans.size()) {
+      state.PauseTiming();
+      stage.reset();
+      k = 0;
+      for (int w = 0; w < 3; ++w) stage.process(scans[k++]);
+      state.ResumeTiming();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(stage.process(scans[k++]));
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + static_cast<std::ptrdiff_t>(ms.size() / 2), ms.end());
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["points"] = static_cast<double>(scans[0].points.size());
+}
+
+void BM_FrontendKittiHdl64(benchmark::State& state) {
+  static const auto scans = kitti_scans();
+  gpinit::LidarFrontend front;
+  run(state, scans, front);
+}
+void BM_FrontendSimOs0_128(benchmark::State& state) {
+  static const auto scans = os0_scans();
+  gpinit::LidarFrontend front;
+  run(state, scans, front);
+}
+void BM_OdometryKittiHdl64(benchmark::State& state) {
+  static const auto scans = kitti_scans();
+  lidar::IeskfOdometry odo;
+  run(state, scans, odo);
+}
+void BM_OdometrySimOs0_128(benchmark::State& state) {
+  static const auto scans = os0_scans();
+  lidar::IeskfOdometry odo;
+  run(state, scans, odo);
+}
+
+BENCHMARK(BM_FrontendKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_FrontendSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_OdometryKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_OdometrySimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
+
+}  // namespace
+
+BENCHMARK_MAIN();

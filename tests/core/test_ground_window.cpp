@@ -1,0 +1,192 @@
+// Ground window: holds on flat straight motion, stays open with the right reason otherwise.
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/ground_window.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace galibr {
+namespace {
+
+using geometry::deg2rad;
+using gpinit::GroundSample;
+using gpinit::GroundWindow;
+using gpinit::WindowReason;
+
+// A sensor mounted with roll/pitch (rad) at height h driving along world x on flat ground z = 0.
+struct Rig {
+  double roll = deg2rad(1.5), pitch = deg2rad(-3.0), yaw = deg2rad(4.0), height = 0.8;
+  Mat3 R_body_sensor() const { return geometry::rpy_to_rotation(Vec3(roll, pitch, yaw)); }
+};
+
+GroundSample sample_at(const Rig& rig, double x, double t, std::mt19937* rng = nullptr, double noise_deg = 0.0,
+                       double noise_h = 0.0) {
+  GroundSample s;
+  s.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+  s.R_world_sensor = rig.R_body_sensor();
+  s.p_world_sensor = Vec3(x, 0, rig.height);
+  s.has_ground = true;
+  Vec3 n = s.R_world_sensor.transpose() * Vec3::UnitZ();
+  double h = rig.height;
+  if (rng) {
+    std::normal_distribution<double> g(0, 1);
+    n = (n + deg2rad(noise_deg) * Vec3(g(*rng), g(*rng), g(*rng))).normalized();
+    h += noise_h * g(*rng);
+  }
+  s.normal = n;
+  s.offset = h;
+  return s;
+}
+
+TEST(GroundWindow, HoldsOnFlatStraightMotionAndRecoversThePose) {
+  Rig rig;
+  GroundWindow w;
+  std::mt19937 rng(1);
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 30; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k, &rng, 0.1, 0.003));
+  ASSERT_TRUE(st.holding) << gpinit::to_string(st.reason);
+  EXPECT_EQ(st.reason, WindowReason::kNone);
+  EXPECT_NEAR(st.height, rig.height, 0.005);
+  EXPECT_NEAR(st.roll, rig.roll, deg2rad(0.1));
+  EXPECT_NEAR(st.pitch, rig.pitch, deg2rad(0.1));
+  // Heading from the motion direction: the ground x axis is the world x axis.
+  EXPECT_NEAR(st.heading, rig.yaw, deg2rad(0.2));
+  EXPECT_LT(st.height_std, 0.01);
+  EXPECT_GT(st.height_std, 0.0);
+  // T_sensor_ground maps the ground origin to the foot point below the sensor.
+  const Vec3 foot = st.T_sensor_ground.translation();
+  EXPECT_NEAR(foot.norm(), rig.height, 0.005);
+}
+
+TEST(GroundWindow, FillingBeforeNSamples) {
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < w.config().size - 1; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k));
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kFilling);
+}
+
+TEST(GroundWindow, StandingStillStaysOpen) {
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 20; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k));
+  ASSERT_TRUE(st.holding);
+  for (int k = 0; k < 30; ++k) st = w.add(sample_at(rig, 2.0 + 0.001 * k, 2.0 + 0.1 * k));
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kStandingStill);
+}
+
+TEST(GroundWindow, NoGroundStaysOpen) {
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 30; ++k) {
+    GroundSample s = sample_at(rig, 0.1 * k, 0.1 * k);
+    if (k == 25) s.has_ground = false;
+    st = w.add(s);
+  }
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kNoGround);
+  // ... until the bad sample has left the window.
+  for (int k = 30; k < 36; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k));
+  EXPECT_TRUE(st.holding) << gpinit::to_string(st.reason);
+}
+
+TEST(GroundWindow, SteepPlaneStaysOpen) {
+  Rig rig;
+  rig.pitch = deg2rad(-40.0);  // the plane seen by the sensor is tilted 40 deg from its up axis
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 30; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k));
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kPlaneTooSteep);
+}
+
+TEST(GroundWindow, MotionIntoTheGroundStaysOpen) {
+  // Climbing a 6 deg ramp while the sensor still sees the flat plane (e.g. the plane ahead differs).
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 30; ++k) {
+    GroundSample s = sample_at(rig, 0.1 * k, 0.1 * k);
+    s.p_world_sensor.z() += 0.1 * k * std::tan(deg2rad(6.0));
+    st = w.add(s);
+  }
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kMotionNotParallel);
+  EXPECT_GT(std::abs(st.sum_vn), w.config().epsilon);
+}
+
+TEST(GroundWindow, DegenerateOdometryStaysOpen) {
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 30; ++k) {
+    GroundSample s = sample_at(rig, 0.1 * k, 0.1 * k);
+    s.degenerate = (k % 7 == 3);
+    st = w.add(s);
+  }
+  EXPECT_FALSE(st.holding);
+  EXPECT_EQ(st.reason, WindowReason::kOdometryDegenerate);
+}
+
+TEST(GroundWindow, BumpedMountIsNotAveraged) {
+  Rig rig;
+  GroundWindow w;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 20; ++k) st = w.add(sample_at(rig, 0.1 * k, 0.1 * k));
+  ASSERT_TRUE(st.holding);
+  Rig bumped = rig;
+  bumped.pitch += deg2rad(2.0);
+  int open_after = 0;
+  bool reholds = false;
+  for (int k = 20; k < 40; ++k) {
+    st = w.add(sample_at(bumped, 0.1 * k, 0.1 * k));
+    if (!st.holding) {
+      ++open_after;
+      EXPECT_EQ(st.reason, WindowReason::kSpreadTooLarge);
+    } else if (open_after > 0) {
+      reholds = true;
+      // Once holding again, the answer is the new mount, not a blend.
+      EXPECT_NEAR(st.pitch, bumped.pitch, deg2rad(0.05));
+    }
+  }
+  EXPECT_GE(open_after, w.config().size - 2);
+  EXPECT_TRUE(reholds);
+}
+
+TEST(GroundWindow, RunningSumsMatchADirectRecomputation) {
+  // Long noisy run: the O(1) running sums must agree with the last N samples computed directly.
+  Rig rig;
+  GroundWindow w;
+  std::mt19937 rng(9);
+  std::vector<GroundSample> all;
+  gpinit::GroundWindowStatus st;
+  for (int k = 0; k < 1003; ++k) {
+    all.push_back(sample_at(rig, 0.1 * k, 0.1 * k, &rng, 0.2, 0.005));
+    st = w.add(all.back());
+  }
+  double h = 0;
+  const int N = w.config().size;
+  for (int k = 0; k < N; ++k) h += all[all.size() - 1 - k].offset;
+  EXPECT_NEAR(st.height, h / N, 1e-9);
+}
+
+TEST(GroundWindow, SensorFromGroundIsARigidFrame) {
+  const Vec3 n = Vec3(0.05, -0.02, 1.0).normalized();
+  const Isometry3 T = gpinit::sensor_from_ground(n, 1.7, Vec3(1, 0.1, 0.2));
+  EXPECT_NEAR((T.linear().transpose() * T.linear() - Mat3::Identity()).norm(), 0, 1e-12);
+  EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-12);
+  // The ground origin lies on the plane and the ground z axis is the normal.
+  EXPECT_NEAR(n.dot(T.translation()) + 1.7, 0, 1e-12);
+  EXPECT_NEAR((T.linear().col(2) - n).norm(), 0, 1e-12);
+  // The sensor sits at height 1.7 above the ground origin.
+  EXPECT_NEAR((T.inverse().translation() - Vec3(0, 0, 1.7)).norm(), 0, 1e-12);
+}
+
+}  // namespace
+}  // namespace galibr

@@ -1,0 +1,102 @@
+// `galibr odometry DATASET -o poses.txt`: LiDAR-only IESKF odometry over a recorded sequence.
+// Writes one KITTI pose line per scan (T_first_lidar, 3x4 row-major, the pose at the sweep middle),
+// progress on stderr; --truth / --reference print the drift against simulator truth or a reference
+// trajectory (e.g. KISS-ICP's), and the per-scan time.
+#include "core/geometry/se3.hpp"
+#include "core/lidar/ieskf_odometry.hpp"
+#include "drivers/dataset.hpp"
+#include "drivers/truth.hpp"
+#include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/lidar_eval.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+namespace galibr::tools {
+namespace {
+
+struct OdometryArgs {
+  std::string dataset;
+  std::string output;
+  std::string truth;
+  std::string reference;
+  int max_scans = -1;
+  double voxel = 0;
+  double rate = 10.0;
+  bool quiet = false;
+};
+
+int run_odometry(const OdometryArgs& a) {
+  drivers::OpenOptions opt;
+  opt.nominal_rate_hz = a.rate;
+  opt.quiet = a.quiet;
+  auto seq = drivers::open_sequence(a.dataset, opt);
+  std::size_t n = seq->info().lidar_count;
+  if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
+  lidar::OdometryConfig cfg;
+  cfg.voxel_size = a.voxel;
+  lidar::IeskfOdometry odo(cfg);
+  std::vector<Isometry3> poses;
+  std::vector<double> ms;
+  int degenerate = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const LidarScan scan = seq->lidar(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto& r = odo.process(scan);
+    const auto t1 = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    poses.push_back(r.T_world_lidar);
+    degenerate += r.degenerate;
+    if (!a.quiet && (i % 10 == 0 || i + 1 == n))
+      std::fprintf(stderr, "odometry: scan %zu/%zu  %.1f ms  p = [%.3f %.3f %.3f]  matched %d  %s\n", i + 1, n,
+                   ms.back(), r.T_world_lidar.translation().x(), r.T_world_lidar.translation().y(),
+                   r.T_world_lidar.translation().z(), r.matched_points, r.degenerate ? "DEGENERATE" : "");
+  }
+  if (!a.output.empty()) {
+    std::ofstream out(a.output);
+    if (!out) throw std::runtime_error("cannot write " + a.output);
+    out << drivers::format_kitti_poses(poses);
+  }
+  std::printf("scans: %zu, voxel %.3f m, median %.2f ms/scan, degenerate scans %d\n", n, odo.last().voxel_size,
+              median(ms), degenerate);
+  if (!poses.empty()) {
+    const Vec3 p = poses.back().translation();
+    std::printf("endpoint: [%.4f %.4f %.4f] m, %.3f m from the start\n", p.x(), p.y(), p.z(), p.norm());
+  }
+  const auto report = [&](const char* what, std::vector<Isometry3> ref) {
+    if (ref.size() > poses.size()) ref.resize(poses.size());
+    const DriftFigures f = drift_figures(poses, ref);
+    std::printf("%s: path %.3f m, endpoint error %.4f m = %.3f %% of the path, rotation %.4f deg = %.5f deg/m, "
+                "segment error %.3f %%\n",
+                what, f.path_length_m, f.endpoint_error_m, f.endpoint_error_percent, f.rotation_error_deg,
+                f.rotation_deg_per_m, f.rpe_percent);
+  };
+  if (!a.truth.empty()) {
+    const drivers::Truth t = drivers::load_truth(a.truth);
+    if (t.lidar_poses.empty()) throw std::runtime_error(a.truth + ": no lidar_poses");
+    report("vs truth", t.lidar_poses);
+  }
+  if (!a.reference.empty()) report("vs reference", drivers::read_kitti_poses(a.reference));
+  return 0;
+}
+
+static const bool registered = register_command({
+    "odometry", "LiDAR-only IESKF odometry; writes KITTI poses (T_first_lidar per scan)",
+    [](CLI::App& app) {
+      auto a = std::make_shared<OdometryArgs>();
+      app.add_option("dataset", a->dataset, "dataset folder (KITTI odometry/raw, recording)")->required();
+      app.add_option("-o,--output", a->output, "poses file (KITTI format)");
+      app.add_option("--truth", a->truth, "truth.yaml (simulator) to print the drift against");
+      app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
+      app.add_option("--max-scans", a->max_scans, "process at most this many scans");
+      app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
+      app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
+      app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
+      return [a] { return run_odometry(*a); };
+    }});
+
+}  // namespace
+}  // namespace galibr::tools

@@ -1,0 +1,50 @@
+#include "tools/galibr/lib/lidar_eval.hpp"
+
+#include "core/geometry/se3.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace galibr::tools {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+DriftFigures drift_figures(const std::vector<Isometry3>& est, const std::vector<Isometry3>& ref) {
+  DriftFigures f;
+  const std::size_t n = std::min(est.size(), ref.size());
+  if (n < 2) return f;
+  std::vector<double> cum(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k)
+    cum[k] = cum[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  f.path_length_m = cum[n - 1];
+  const Isometry3 rel_ref = ref[0].inverse() * ref[n - 1];
+  const Isometry3 rel_est = est[0].inverse() * est[n - 1];
+  const Isometry3 err = rel_ref.inverse() * rel_est;
+  f.endpoint_error_m = err.translation().norm();
+  f.rotation_error_deg = geometry::rad2deg(Eigen::AngleAxisd(err.linear()).angle());
+  if (f.path_length_m > 1e-6) {
+    f.endpoint_error_percent = 100.0 * f.endpoint_error_m / f.path_length_m;
+    f.rotation_deg_per_m = f.rotation_error_deg / f.path_length_m;
+  }
+  // Relative error over segments of ~10 m (KITTI-style, one length), falling back to the whole path.
+  const double seg = std::min(10.0, f.path_length_m);
+  double sum = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < n && seg > 1e-6; ++i) {
+    std::size_t j = i;
+    while (j < n && cum[j] - cum[i] < seg) ++j;
+    if (j >= n) break;
+    const Isometry3 e = (ref[i].inverse() * ref[j]).inverse() * (est[i].inverse() * est[j]);
+    sum += 100.0 * e.translation().norm() / (cum[j] - cum[i]);
+    ++count;
+  }
+  f.rpe_percent = count ? sum / count : f.endpoint_error_percent;
+  return f;
+}
+
+}  // namespace galibr::tools
