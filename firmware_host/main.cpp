@@ -84,6 +84,11 @@ int main(int argc, char** argv) {
     std::cerr << "galibrd: error: " << e.what() << "\n";
     return 4;
   }
+  // Recorded frames (frames:DIR) carry stamps on the LiDAR clock already: never re-map them.
+  if (camera_spec.rfind("frames:", 0) == 0 && config.estimate_clock_offset) {
+    config.estimate_clock_offset = false;
+    std::cerr << "galibrd: camera frames:DIR stamps are on the LiDAR clock; time_sync mode 'none' used\n";
+  }
   CameraIntrinsics intrinsics = config.intrinsics;
   if (camera) camera->intrinsics(&intrinsics);
 
