@@ -1,0 +1,46 @@
+#include "core/sim/scenario.hpp"
+
+#include "core/sim/extrinsic.hpp"
+#include "core/sim/rng.hpp"
+#include "core/sim/world_gen.hpp"
+
+#include <cmath>
+
+namespace galibr::sim {
+
+std::uint64_t Scenario::scan_seed(std::size_t k) const { return stream_id(seed, 0x5CA9, k); }
+std::uint64_t Scenario::image_seed(std::size_t k) const { return stream_id(seed, 0x1A6E, k); }
+std::uint64_t Scenario::frame_seed(std::size_t k) const { return stream_id(seed, 0xF7A3, k); }
+
+std::unique_ptr<Scenario> make_scenario(const SimPreset& preset, std::uint64_t seed, int frames) {
+  auto s = std::make_unique<Scenario>();
+  s->preset = preset;
+  s->seed = seed;
+  const int n = frames > 0 ? frames : preset.frames;
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / preset.lidar_rate_hz));
+  for (int k = 0; k < n; ++k) s->scan_stamps_ns.push_back(s->t0_ns + k * period);
+  s->image_stamps_ns = s->scan_stamps_ns;
+  Rng rng(stream_id(seed, 0x7133));
+  const auto cam_period = static_cast<std::int64_t>(std::llround(1e9 / preset.camera_rate_hz));
+  const auto phase = static_cast<std::int64_t>(rng.uniform(0.1, 0.9) * static_cast<double>(cam_period));
+  const std::int64_t end = s->t0_ns + n * period;
+  for (std::int64_t t = s->t0_ns + phase; t < end; t += cam_period) s->frame_stamps_ns.push_back(t);
+
+  const double duration = static_cast<double>(n) * 1e-9 * static_cast<double>(period);
+  PlanarPath path(preset.motion, seed, -1.0, duration + 1.0);
+  s->world = build_world(preset.world, preset.terrain, path, seed);
+  s->trajectory = Trajectory(preset.motion, path, &s->world.terrain(), seed);
+  if (preset.lidar == LidarKind::kOusterOs0_128) {
+    s->beams = os0_128_beams(preset.lidar_columns, preset.lidar_rate_hz);
+    s->rays = ouster_rays(s->beams);
+  } else {
+    s->rays = hdl64_rays(preset.lidar_columns, preset.lidar_rate_hz);
+  }
+  s->camera.intrinsics = preset.camera;
+  s->camera.noise_sigma = preset.camera_noise_sigma;
+  s->T_camera_lidar = draw_extrinsic(preset.mount, seed);
+  s->T_origin = s->sim_T_lidar(s->scan_stamps_ns.front());
+  return s;
+}
+
+}  // namespace galibr::sim
