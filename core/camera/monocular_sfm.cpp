@@ -12,10 +12,11 @@
 namespace galibr::camera {
 
 namespace {
-double median_of(std::vector<double> v) {
+double quantile_of(std::vector<double> v, double q) {
   if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
 }
 }  // namespace
 
@@ -89,7 +90,7 @@ bool MonocularSfm::process(std::int64_t stamp_ns, std::uint32_t frame_index, con
     start_segment(stamp_ns, frame_index);  // tracking lost
     return true;
   }
-  const double parallax = median_of(flow);
+  const double parallax = quantile_of(flow, config_.parallax_quantile);
   if (parallax < config_.keyframe_parallax) return false;
 
   if (!initialized_) {

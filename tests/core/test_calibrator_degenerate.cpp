@@ -86,7 +86,7 @@ TEST(CalibratorSynthetic, TooShortIsNotEnoughData) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
   EXPECT_EQ(cal.state(), CalibratorState::kIdle);
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 0.4);
+  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 0.7);
   EXPECT_EQ(cal.state(), CalibratorState::kCollecting);
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
