@@ -61,7 +61,8 @@ struct OpenOptions {
 // Auto-detects the layout of `path`; throws InputError when it is none of the above.
 std::unique_ptr<Sequence> open_sequence(const std::filesystem::path& path, const OpenOptions& options = {});
 
-// Index of the scan whose stamp is nearest to `stamp_ns` (sequence must have >= 1 scan).
+// Index of the scan whose middle (stamp + half a rotation) is nearest to `stamp_ns`; InputError when
+// the sequence has no scan. For KITTI, frame i -> scan i.
 std::size_t nearest_scan(const Sequence& sequence, std::int64_t stamp_ns);
 
 }  // namespace galibr::drivers

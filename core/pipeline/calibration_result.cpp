@@ -37,4 +37,11 @@ const char* to_string(ReasonCode code) {
   return "internal_error";
 }
 
+bool reason_code_from_int(int value, ReasonCode* out) {
+  if (value < static_cast<int>(ReasonCode::kNone) || value > static_cast<int>(ReasonCode::kBadInput))
+    return false;
+  *out = static_cast<ReasonCode>(value);
+  return true;
+}
+
 }  // namespace galibr

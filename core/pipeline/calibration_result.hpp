@@ -31,6 +31,10 @@ enum class ReasonCode : int {
   kBadInput = 11,
 };
 const char* to_string(ReasonCode code);
+// Integer (as stored in the result file / sent over CAN) -> code; false when out of range.
+bool reason_code_from_int(int value, ReasonCode* out);
+// Axis names used for sigma and errors: x y z (translation), roll pitch yaw (rotation).
+inline constexpr const char* kSigmaNames[6] = {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad"};
 
 struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::kNotConverged;

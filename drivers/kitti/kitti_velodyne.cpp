@@ -1,0 +1,65 @@
+#include "drivers/kitti/kitti_velodyne.hpp"
+
+#include "drivers/io/text_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace galibr::drivers {
+
+float kitti_point_time(float x, float y, double period_s) {
+  constexpr double kTwoPi = 6.283185307179586;
+  double frac = 0.5 - std::atan2(static_cast<double>(y), static_cast<double>(x)) / kTwoPi;
+  if (frac < 0) frac = 0;
+  if (frac >= 1) frac = std::nextafter(1.0, 0.0);
+  return static_cast<float>(frac * period_s);
+}
+
+LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns,
+                              double period_s) {
+  const std::vector<std::uint8_t> bytes = read_binary_file(path);
+  if (bytes.size() % 16 != 0)
+    throw InputError(path.string(), "size " + std::to_string(bytes.size()) +
+                                        " bytes is not a multiple of 16 (expected float32 x, y, z, "
+                                        "reflectance per point)");
+  const std::size_t n = bytes.size() / 16;
+  LidarScan scan;
+  scan.stamp_ns = stamp_ns;
+  scan.rings = kHdl64Rings;
+  scan.columns = kHdl64Columns;
+  scan.points.resize(n);
+  // Laser blocks: within one laser the azimuth sweeps once around; a new laser starts where the
+  // azimuth, having wrapped through the rear, crosses zero again from the right to the left.
+  int ring = 0;
+  bool wrapped = false;
+  float prev_az = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    float v[4];
+    std::memcpy(v, bytes.data() + 16 * i, sizeof v);
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+      throw InputError(path.string(), "point " + std::to_string(i) + " is not finite");
+    const float az = std::atan2(v[1], v[0]);
+    if (i > 0) {
+      if (az - prev_az < -3.14159f) wrapped = true;
+      else if (wrapped && prev_az < 0 && az >= 0) {
+        wrapped = false;
+        if (ring < kHdl64Rings - 1) ++ring;
+      }
+    }
+    prev_az = az;
+    LidarPoint& p = scan.points[i];
+    p.x = v[0];
+    p.y = v[1];
+    p.z = v[2];
+    p.intensity = v[3];
+    p.time_s = kitti_point_time(v[0], v[1], period_s);
+    p.ring = static_cast<std::uint16_t>(ring);
+    const double frac = period_s > 0 ? p.time_s / period_s : 0.0;
+    p.column = static_cast<std::uint16_t>(
+        std::min<double>(kHdl64Columns - 1, std::floor(frac * kHdl64Columns)));
+  }
+  return scan;
+}
+
+}  // namespace galibr::drivers

@@ -1,0 +1,64 @@
+#include "drivers/recording/frame_log.hpp"
+
+#include "drivers/dataset_util.hpp"
+#include "drivers/io/text_file.hpp"
+#include "drivers/kitti/kitti_sequence.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+namespace galibr::drivers {
+
+std::vector<std::int64_t> read_ns_stamps(const std::filesystem::path& path) {
+  std::istringstream lines(read_text_file(path));
+  std::vector<std::int64_t> out;
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    const auto e = line.find_last_not_of(" \t\r");
+    const std::string t = line.substr(b, e - b + 1);
+    errno = 0;
+    char* end = nullptr;
+    const long long v = std::strtoll(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || errno == ERANGE)
+      throw InputError(path.string(), "line " + std::to_string(number) +
+                                          ": expected one integer nanosecond stamp, got '" + t + "'");
+    out.push_back(v);
+  }
+  return out;
+}
+
+FrameLog read_frame_log(const std::filesystem::path& frames_dir) {
+  if (!std::filesystem::is_directory(frames_dir))
+    throw InputError(frames_dir.string(), "frames folder not found");
+  FrameLog log;
+  log.images = list_files(frames_dir, {".png", ".jpg", ".jpeg"});
+  if (log.images.empty()) throw InputError(frames_dir.string(), "no .png/.jpg frames found");
+  const auto ts = frames_dir / "timestamps.txt";
+  log.stamps_ns = read_ns_stamps(ts);
+  if (log.stamps_ns.size() != log.images.size())
+    throw InputError(ts.string(), "has " + std::to_string(log.stamps_ns.size()) + " stamps but " +
+                                      frames_dir.string() + " holds " + std::to_string(log.images.size()) +
+                                      " images (counts must be equal)");
+  check_monotonic(log.stamps_ns, ts.string());
+  return log;
+}
+
+std::string frame_file_name(std::size_t index, const std::string& ext) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06zu.", index);
+  return buf + ext;
+}
+
+std::string format_ns_stamps(const std::vector<std::int64_t>& stamps_ns) {
+  std::string out;
+  for (const auto t : stamps_ns) out += std::to_string(t) + "\n";
+  return out;
+}
+
+}  // namespace galibr::drivers
