@@ -19,13 +19,15 @@ void decode_field(const PacketFormat& fmt, const FieldLayout& f, const std::uint
   const std::size_t header = static_cast<std::size_t>(fmt.column_header_bytes()) + f.byte_offset;
   const auto mask = static_cast<Load>(f.mask);
   const int shift = f.shift, up = f.upshift;
-  for (int k = 0; k < n; ++k) {
-    const std::uint8_t* src = cols[k] + header;
-    Elem* out = dst + ms[k];
-    for (int row = 0; row < rows; ++row, src += pixel, out += width) {
+  // Row outer, column inner: writes are contiguous within a row (a column-major walk strides by
+  // W elements, which aliases into one L1 set for power-of-two widths).
+  for (int row = 0; row < rows; ++row) {
+    const std::size_t in = header + static_cast<std::size_t>(row) * pixel;
+    Elem* out = dst + static_cast<std::size_t>(row) * width;
+    for (int k = 0; k < n; ++k) {
       Load raw;
-      std::memcpy(&raw, src, sizeof(Load));
-      *out = static_cast<Elem>(static_cast<std::uint32_t>((raw >> shift) & mask) << up);
+      std::memcpy(&raw, cols[k] + in, sizeof(Load));
+      out[ms[k]] = static_cast<Elem>(static_cast<std::uint32_t>((raw >> shift) & mask) << up);
     }
   }
 }
