@@ -20,8 +20,8 @@ struct SfmConfig {
   FeatureTrackerConfig tracker;
   TwoViewConfig two_view;
   BundleAdjustmentConfig ba;       // focal_px is taken from the intrinsics
-  double keyframe_parallax = 0.03; // normalised flow since the last keyframe (~rad) ...
-  double parallax_quantile = 0.75; // ... at this quantile of the tracks (forward motion: far points barely move)
+  double keyframe_parallax = 0.02; // normalised flow since the last keyframe (~rad) ...
+  double parallax_quantile = 0.9;  // ... at this quantile of the tracks (forward motion: far points barely move)
   int min_tracks = 30;             // fewer shared tracks with the last keyframe = tracking lost
   int window = 8;                  // keyframes in the bundle-adjustment window
   double min_triangulation_deg = 1.0;
