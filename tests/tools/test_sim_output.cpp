@@ -1,0 +1,117 @@
+// `galibr sim` end to end on short sequences: output layout, byte-identical reruns for a seed,
+// different extrinsics for different seeds, and (when the recording is written) a pcap that
+// tshark decodes into the expected Ouster packets.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::map<std::string, std::string> tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = slurp(e.path());
+  return files;
+}
+
+int run_sim(const std::string& args, const fs::path& out) {
+  const std::string cmd = galibr::test::binary("galibr").string() + " sim " + args + " --out " + out.string() +
+                          " > " + (out.string() + ".log") + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+TEST(SimOutput, SameSeedIsByteIdenticalAndDifferentSeedsDiffer) {
+  const fs::path dir = galibr::test::temp_dir("sim_determinism");
+  ASSERT_EQ(run_sim("--preset quadruped_forest --seed 7 --frames 3 --threads 2", dir / "a"), 0) << slurp(dir / "a.log");
+  ASSERT_EQ(run_sim("--preset quadruped_forest --seed 7 --frames 3 --threads 1", dir / "b"), 0) << slurp(dir / "b.log");
+  ASSERT_EQ(run_sim("--preset quadruped_forest --seed 8 --frames 3", dir / "c"), 0) << slurp(dir / "c.log");
+  const auto a = tree(dir / "a"), b = tree(dir / "b"), c = tree(dir / "c");
+  ASSERT_GE(a.size(), 14u);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, bytes] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(bytes == b.at(name)) << name << " differs between two runs with the same seed";
+  }
+  EXPECT_NE(a.at("truth.yaml"), c.at("truth.yaml"));
+  const auto ta = lines(a.at("truth.yaml")), tc = lines(c.at("truth.yaml"));
+  // The first matrix row of T_camera_lidar must differ between seeds.
+  ASSERT_GT(ta.size(), 4u);
+  EXPECT_NE(ta[3], tc[3]);
+}
+
+TEST(SimOutput, KittiLayoutTruthAndRecordingAreComplete) {
+  const fs::path dir = galibr::test::temp_dir("sim_layout");
+  const fs::path out = dir / "q";
+  ASSERT_EQ(run_sim("--preset quadruped_forest --seed 3 --frames 4", out), 0) << slurp(dir / "q.log");
+  const std::string calib = slurp(out / "kitti/calib.txt");
+  EXPECT_EQ(lines(calib).size(), 4u);
+  EXPECT_EQ(calib.find("Tr"), std::string::npos) << "the truth must stay out of calib.txt";
+  EXPECT_EQ(lines(slurp(out / "kitti/times.txt")).size(), 4u);
+  EXPECT_EQ(lines(slurp(out / "kitti/times_camera.txt")).size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", k);
+    const auto bin = fs::file_size(out / "kitti/velodyne" / (std::string(name) + ".bin"));
+    EXPECT_EQ(bin % 16, 0u);
+    EXPECT_GT(bin / 16, 50000u) << "an OS0-128 sweep outdoors returns most of its 131072 beams";
+    const cv::Mat img = cv::imread((out / "kitti/image_2" / (std::string(name) + ".png")).string());
+    ASSERT_FALSE(img.empty());
+    EXPECT_EQ(img.cols, 640);
+    EXPECT_EQ(img.rows, 480);
+  }
+  const auto truth = slurp(out / "truth.yaml");
+  for (const char* key : {"T_camera_lidar:", "preset: quadruped_forest", "seed: 3", "lidar_poses: lidar_poses.txt",
+                          "camera_poses: camera_poses.txt", "frame_poses: frame_poses.txt", "ground: ground_truth.csv"})
+    EXPECT_NE(truth.find(key), std::string::npos) << key;
+  EXPECT_EQ(lines(slurp(out / "lidar_poses.txt")).size(), 4u);
+  EXPECT_EQ(lines(slurp(out / "camera_poses.txt")).size(), 4u);
+  const auto ground = lines(slurp(out / "ground_truth.csv"));
+  ASSERT_EQ(ground.size(), 5u);
+  EXPECT_EQ(ground[0], "scan,stamp_ns,height_m,nx,ny,nz,roll_rad,pitch_rad");
+  // Scan 0 is the world origin.
+  EXPECT_EQ(lines(slurp(out / "lidar_poses.txt"))[0].substr(0, 15), "1.000000000e+00");
+
+  if (!fs::exists(out / "recording")) GTEST_SKIP() << "this build writes no Ouster recording";
+  const auto stamps = lines(slurp(out / "recording/frames/timestamps.txt"));
+  ASSERT_GE(stamps.size(), 5u);  // 15 Hz over 0.4 s
+  EXPECT_EQ(lines(slurp(out / "frame_poses.txt")).size(), stamps.size());
+  for (std::size_t k = 1; k < stamps.size(); ++k) EXPECT_GT(std::stoll(stamps[k]), std::stoll(stamps[k - 1]));
+  EXPECT_NE(std::stoll(stamps[0]) % 100000000, 0) << "camera phase must not align with the LiDAR";
+  EXPECT_TRUE(fs::exists(out / "recording/lidar.json"));
+  EXPECT_TRUE(fs::exists(out / "recording/camera.yaml"));
+  if (std::system("command -v tshark > /dev/null 2>&1") != 0) GTEST_SKIP() << "tshark not installed";
+  const fs::path fields = dir / "tshark.txt";
+  const std::string cmd = "tshark -r " + (out / "recording/lidar.pcap").string() +
+                          " -Y 'udp.dstport == 7502' -T fields -e udp.length > " + fields.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto udp = lines(slurp(fields));
+  EXPECT_EQ(udp.size(), 4u * 64u) << "64 packets of 16 columns per 1024-column sweep";
+  for (const auto& l : udp) EXPECT_EQ(l, "24840") << "RNG19_RFL8_SIG16_NIR16, 128 px, 16 columns + 8 B UDP header";
+}
+
+}  // namespace

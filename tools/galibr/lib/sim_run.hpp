@@ -1,0 +1,33 @@
+#pragma once
+// `galibr sim`: generates one simulated sequence into a folder (see README "Simulator"):
+//   DIR/kitti/      KITTI odometry layout (calib.txt without Tr, times.txt, times_camera.txt,
+//                   velodyne/%06d.bin, image_2/%06d.png)
+//   DIR/recording/  onboard recording (lidar.pcap, lidar.json, camera.yaml, frames/%06d.png,
+//                   frames/timestamps.txt) — Ouster presets only
+//   DIR/truth.yaml  + lidar_poses.txt, camera_poses.txt, frame_poses.txt, ground_truth.csv
+// Work is split across `threads` threads; output does not depend on the split.
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+
+namespace galibr::tools {
+
+struct SimOptions {
+  std::string preset = "quadruped_forest";
+  std::uint64_t seed = 1;
+  int frames = 0;  // 0 = preset default
+  std::filesystem::path out;
+  int threads = 2;
+  bool kitti = true;
+  bool recording = true;
+};
+
+struct SimSummary {
+  int scans = 0, images = 0, frames = 0;
+  double seconds = 0;
+};
+
+SimSummary run_sim(const SimOptions& options, std::ostream& progress);
+
+}  // namespace galibr::tools

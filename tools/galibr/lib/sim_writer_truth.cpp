@@ -1,0 +1,94 @@
+#include "tools/galibr/lib/sim_writer.hpp"
+
+#include "core/sim/ground_truth.hpp"
+#include "drivers/io/text_file.hpp"
+
+#include <cstdio>
+
+namespace galibr::tools {
+namespace fs = std::filesystem;
+
+std::string format_pose_line(const Isometry3& T) {
+  const Mat4 M = T.matrix();
+  std::string line;
+  char buf[40];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buf, sizeof buf, "%s%.9e", (r == 0 && c == 0) ? "" : " ", M(r, c));
+      line += buf;
+    }
+  return line + "\n";
+}
+
+namespace {
+
+std::string poses_text(const sim::Scenario& s, const std::vector<std::int64_t>& stamps, bool camera) {
+  std::string out;
+  for (std::int64_t ns : stamps) out += format_pose_line(camera ? s.T_world_camera(ns) : s.T_world_lidar(ns));
+  return out;
+}
+
+std::string matrix_yaml(const Mat4& M) {
+  std::string out;
+  char buf[200];
+  for (int r = 0; r < 4; ++r) {
+    std::snprintf(buf, sizeof buf, "  - [%.12f, %.12f, %.12f, %.12f]\n", M(r, 0), M(r, 1), M(r, 2), M(r, 3));
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_truth(const fs::path& dir, const sim::Scenario& s) {
+  fs::create_directories(dir);
+  drivers::write_file_atomic(dir / "lidar_poses.txt", poses_text(s, s.scan_stamps_ns, false));
+  drivers::write_file_atomic(dir / "camera_poses.txt", poses_text(s, s.image_stamps_ns, true));
+  drivers::write_file_atomic(dir / "frame_poses.txt", poses_text(s, s.frame_stamps_ns, true));
+
+  std::string csv = "scan,stamp_ns,height_m,nx,ny,nz,roll_rad,pitch_rad\n";
+  char buf[256];
+  for (std::size_t k = 0; k < s.scan_stamps_ns.size(); ++k) {
+    const std::int64_t ns = s.scan_stamps_ns[k];
+    const sim::GroundSample g = sim::ground_truth(s.world, s.sim_T_lidar(ns), s.preset.ground_radius);
+    std::snprintf(buf, sizeof buf, "%zu,%lld,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f\n", k, static_cast<long long>(ns), g.height,
+                  g.normal_lidar.x(), g.normal_lidar.y(), g.normal_lidar.z(), g.roll, g.pitch);
+    csv += buf;
+  }
+  drivers::write_file_atomic(dir / "ground_truth.csv", csv);
+
+  const CameraIntrinsics& K = s.camera.intrinsics;
+  std::string y;
+  y += "# galibr sim ground truth. Never give this file to the calibrator.\n";
+  y += "# T_camera_lidar maps LiDAR points into the camera frame (x_c = T * x_l).\n";
+  y += "T_camera_lidar:\n" + matrix_yaml(s.T_camera_lidar.matrix());
+  y += "preset: " + s.preset.name + "\n";
+  std::snprintf(buf, sizeof buf, "seed: %llu\n", static_cast<unsigned long long>(s.seed));
+  y += buf;
+  y += "# Poses: KITTI format (3x4 row-major a line), world = LiDAR frame at scan 0.\n";
+  y += "lidar_poses: lidar_poses.txt      # T_world_lidar at each scan stamp (times.txt)\n";
+  y += "camera_poses: camera_poses.txt    # T_world_camera at each kitti/image_2 image (times_camera.txt)\n";
+  y += "frame_poses: frame_poses.txt      # T_world_camera at each recording/frames image (timestamps.txt)\n";
+  y += "# per scan: height of the LiDAR above the terrain along the local ground normal (m), that normal\n";
+  y += "# in the LiDAR frame, roll/pitch of the LiDAR relative to the local plane (rad).\n";
+  y += "ground: ground_truth.csv\n";
+  std::snprintf(buf, sizeof buf, "ground_plane_radius_m: %.3f\n", s.preset.ground_radius);
+  y += buf;
+  std::snprintf(buf, sizeof buf, "t0_ns: %lld\n", static_cast<long long>(s.t0_ns));
+  y += buf;
+  y += "kitti_image_trigger: scan_start   # kitti image k is taken at the stamp of scan k\n";
+  std::snprintf(buf, sizeof buf, "camera_rate_hz: %.3f\nlidar_rate_hz: %.3f\n", s.preset.camera_rate_hz,
+                s.preset.lidar_rate_hz);
+  y += buf;
+  std::snprintf(buf, sizeof buf,
+                "camera_intrinsics: {width: %d, height: %d, fx: %.6f, fy: %.6f, cx: %.6f, cy: %.6f}\n", K.width,
+                K.height, K.fx, K.fy, K.cx, K.cy);
+  y += buf;
+  std::snprintf(buf, sizeof buf, "lidar_model: %s\nscans: %zu\nframes: %zu\n",
+                s.preset.lidar == sim::LidarKind::kOusterOs0_128 ? "OS-0-128" : "HDL-64-like",
+                s.scan_stamps_ns.size(), s.frame_stamps_ns.size());
+  y += buf;
+  drivers::write_file_atomic(dir / "truth.yaml", y);
+}
+
+}  // namespace galibr::tools
