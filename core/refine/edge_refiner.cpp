@@ -1,26 +1,508 @@
 #include "core/refine/edge_refiner.hpp"
 
+#include "core/geometry/se3.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#ifdef GALIBR_REFINE_DEBUG
+#include <cstdio>
+#endif
+
 namespace galibr::refine {
 
-// Placeholder until the refiner lands (same commit series): never claims convergence.
-RefineResult refine_extrinsic(const RefineConfig&, const CameraIntrinsics&,
-                              const std::vector<RefineKeyframe>&, const Isometry3& T_init) {
-  RefineResult r;
-  r.T_camera_lidar = T_init;
-  r.status = CalibrationStatus::kNotConverged;
-  r.reason_code = ReasonCode::kInternalError;
-  r.reason = "edge refinement not implemented yet";
-  return r;
+namespace {
+
+using geometry::Vec6;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// An image segment in ideal (undistorted pinhole) pixel coordinates.
+struct Seg {
+  Eigen::Vector2d a, d, n;  // start, unit direction, unit normal
+  double length = 0;
+};
+
+// Segments of one keyframe with a coarse bucket grid for radius queries.
+struct KeyframeLines {
+  std::vector<Seg> segs;
+  int cell = 16, gw = 0, gh = 0;
+  std::vector<std::vector<int>> grid;
+  std::vector<int> visit;  // per segment: last query stamp
+  int stamp = 0;
+};
+
+struct EdgeSample {
+  Eigen::Vector3d p;        // LiDAR frame
+  Eigen::Vector2d tangent;  // image direction at extraction
+};
+
+struct Match {
+  int kf = 0, point = 0, seg = 0;
+};
+
+bool has_distortion(const CameraIntrinsics& K) {
+  for (double d : K.distortion)
+    if (d != 0.0) return true;
+  return false;
+}
+
+void build_lines(const std::vector<LineSegment>& found, const CameraIntrinsics& K, double min_len,
+                 KeyframeLines& out) {
+  out.segs.clear();
+  std::vector<cv::Point2f> ends;
+  ends.reserve(found.size() * 2);
+  for (const auto& s : found) {
+    if (s.length() < min_len) continue;
+    ends.emplace_back(s.x0, s.y0);
+    ends.emplace_back(s.x1, s.y1);
+  }
+  if (has_distortion(K) && !ends.empty()) {
+    cv::Mat Km = (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+    std::vector<cv::Point2f> und;
+    cv::undistortPoints(ends, und, Km, K.distortion, cv::noArray(), Km);
+    ends = und;
+  }
+  for (std::size_t i = 0; i + 1 < ends.size(); i += 2) {
+    Seg g;
+    g.a = Eigen::Vector2d(ends[i].x, ends[i].y);
+    const Eigen::Vector2d b(ends[i + 1].x, ends[i + 1].y);
+    g.length = (b - g.a).norm();
+    if (!(g.length > 1.0)) continue;
+    g.d = (b - g.a) / g.length;
+    g.n = Eigen::Vector2d(-g.d.y(), g.d.x());
+    out.segs.push_back(g);
+  }
+  out.gw = (K.width + out.cell - 1) / out.cell + 1;
+  out.gh = (K.height + out.cell - 1) / out.cell + 1;
+  out.grid.assign(static_cast<std::size_t>(out.gw) * out.gh, {});
+  for (std::size_t s = 0; s < out.segs.size(); ++s) {
+    const Seg& g = out.segs[s];
+    int last = -1;
+    for (double t = 0; t <= g.length + 0.5 * out.cell; t += 0.5 * out.cell) {
+      const Eigen::Vector2d p = g.a + std::min(t, g.length) * g.d;
+      const int cx = static_cast<int>(std::floor(p.x() / out.cell)), cy = static_cast<int>(std::floor(p.y() / out.cell));
+      if (cx < 0 || cy < 0 || cx >= out.gw || cy >= out.gh) continue;
+      const int k = cy * out.gw + cx;
+      if (k == last) continue;
+      auto& bucket = out.grid[static_cast<std::size_t>(k)];
+      if (bucket.empty() || bucket.back() != static_cast<int>(s)) bucket.push_back(static_cast<int>(s));
+      last = k;
+    }
+  }
+  out.visit.assign(out.segs.size(), -1);
+}
+
+// Nearest compatible segment within `radius` of pixel p (tangent t); -1 when none.
+int associate(KeyframeLines& L, const Eigen::Vector2d& p, const Eigen::Vector2d& t, double radius,
+              double cos_angle, double end_margin) {
+  const int r = static_cast<int>(std::ceil(radius / L.cell));
+  const int cx = static_cast<int>(std::floor(p.x() / L.cell)), cy = static_cast<int>(std::floor(p.y() / L.cell));
+  ++L.stamp;
+  int best = -1;
+  double best_d = radius;
+  for (int y = std::max(0, cy - r); y <= std::min(L.gh - 1, cy + r); ++y)
+    for (int x = std::max(0, cx - r); x <= std::min(L.gw - 1, cx + r); ++x)
+      for (int s : L.grid[static_cast<std::size_t>(y) * L.gw + x]) {
+        if (L.visit[static_cast<std::size_t>(s)] == L.stamp) continue;
+        L.visit[static_cast<std::size_t>(s)] = L.stamp;
+        const Seg& g = L.segs[static_cast<std::size_t>(s)];
+        if (std::abs(t.dot(g.d)) < cos_angle) continue;
+        const Eigen::Vector2d v = p - g.a;
+        const double along = v.dot(g.d);
+        if (along < -end_margin || along > g.length + end_margin) continue;
+        const double perp = std::abs(v.dot(g.n));
+        if (perp < best_d) {
+          best_d = perp;
+          best = s;
+        }
+      }
+  return best;
+}
+
+struct Problem {
+  const RefineConfig* config = nullptr;
+  const CameraIntrinsics* K = nullptr;
+  std::vector<KeyframeLines>* lines = nullptr;
+  const std::vector<RefineKeyframe>* keyframes = nullptr;
+  std::vector<int> kf_ids;  // which keyframes take part
+};
+
+struct Linearisation {
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  double cost = 0;
+  int n = 0;
+  double sum_r2 = 0;
+};
+
+// Residual (signed point-to-line distance, px) and its Jacobian w.r.t. the left perturbation.
+bool residual(const CameraIntrinsics& K, const Isometry3& T, const Eigen::Vector3d& p, const Seg& g,
+              double* r, Eigen::Matrix<double, 1, 6>* J) {
+  const Eigen::Vector3d q = T * p;
+  if (q.z() < 0.1) return false;
+  const double iz = 1.0 / q.z();
+  const Eigen::Vector2d px(K.fx * q.x() * iz + K.cx, K.fy * q.y() * iz + K.cy);
+  *r = (px - g.a).dot(g.n);
+  if (J != nullptr) {
+    Eigen::Matrix<double, 2, 3> dp;
+    dp << K.fx * iz, 0, -K.fx * q.x() * iz * iz, 0, K.fy * iz, -K.fy * q.y() * iz * iz;
+    const Eigen::Matrix<double, 1, 3> a = g.n.transpose() * dp;
+    J->head<3>() = a;
+    J->tail<3>() = -a * geometry::skew(q);  // d(q)/d(phi) = -[q]x
+  }
+  return true;
+}
+
+double huber_weight(double r, double k) {
+  const double a = std::abs(r);
+  return a <= k ? 1.0 : k / a;
+}
+double huber_cost(double r, double k) {
+  const double a = std::abs(r);
+  return a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
+}
+
+struct LevelState {
+  std::vector<std::vector<EdgeSample>> samples;  // per keyframe (index into problem.kf_ids)
+  std::vector<Match> matches;
+  int edge_points = 0;
+};
+
+void extract_samples(const Problem& P, const Isometry3& T, LevelState& st) {
+  const RefineConfig& c = *P.config;
+  OcclusionEdgeExtractor ex(c.occlusion);
+  std::vector<OcclusionEdgePoint> edges;
+  st.samples.assign(P.kf_ids.size(), {});
+  st.edge_points = 0;
+  for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
+    const RefineKeyframe& kf = (*P.keyframes)[static_cast<std::size_t>(P.kf_ids[i])];
+    ex.extract(*P.K, kf.points, T, edges, kf.ground.empty() ? nullptr : &kf.ground);
+    int valid = 0;
+    for (const auto& e : edges) valid += e.tangent_valid ? 1 : 0;
+    const int cap = std::max(1, c.max_points_per_keyframe);
+    const double stride = valid > cap ? static_cast<double>(valid) / cap : 1.0;
+    double next = 0;
+    int k = 0;
+    auto& out = st.samples[i];
+    for (const auto& e : edges) {
+      if (!e.tangent_valid) continue;
+      if (k++ < next) continue;
+      next += stride;
+      out.push_back({e.p_lidar.cast<double>(), e.tangent.cast<double>()});
+    }
+    st.edge_points += static_cast<int>(out.size());
+  }
+}
+
+void associate_all(const Problem& P, const Isometry3& T, double radius, LevelState& st) {
+  const RefineConfig& c = *P.config;
+  const double cos_angle = std::cos(c.max_angle_rad);
+  st.matches.clear();
+  const Mat3 R = T.linear();
+  for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
+    KeyframeLines& L = (*P.lines)[static_cast<std::size_t>(P.kf_ids[i])];
+    const auto& S = st.samples[i];
+    for (std::size_t j = 0; j < S.size(); ++j) {
+      const Eigen::Vector3d q = T * S[j].p;
+      if (q.z() < 0.1) continue;
+      const Eigen::Vector2d px(P.K->fx * q.x() / q.z() + P.K->cx, P.K->fy * q.y() / q.z() + P.K->cy);
+      // Rotate the tangent with the change of extrinsic since extraction (small; keep as is).
+      (void)R;
+      const int s = associate(L, px, S[j].tangent, radius, cos_angle, c.segment_end_margin_px);
+      if (s >= 0) st.matches.push_back({static_cast<int>(i), static_cast<int>(j), s});
+    }
+  }
+}
+
+Linearisation linearise(const Problem& P, const Isometry3& T, const LevelState& st, double k,
+                        bool jacobian) {
+  Linearisation L;
+  for (const Match& m : st.matches) {
+    const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])]
+                       .segs[static_cast<std::size_t>(m.seg)];
+    double r;
+    Eigen::Matrix<double, 1, 6> J;
+    if (!residual(*P.K, T, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g, &r,
+                  jacobian ? &J : nullptr))
+      continue;
+    L.cost += huber_cost(r, k);
+    L.n += 1;
+    L.sum_r2 += r * r;
+    if (jacobian) {
+      const double w = huber_weight(r, k);
+      L.H.noalias() += w * J.transpose() * J;
+      L.g.noalias() += w * J.transpose() * r;
+    }
+  }
+  return L;
+}
+
+struct SolveOutcome {
+  Isometry3 T = Isometry3::Identity();
+  LevelState final_state;
+  double final_radius = 0;
+  int iterations = 0;
+  int levels = 0;
+};
+
+SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
+  const RefineConfig& c = *P.config;
+  SolveOutcome out;
+  Isometry3 T = T_init;
+  for (double radius : c.search_radii_px) {
+    LevelState st;
+    extract_samples(P, T, st);  // occlusion edges recomputed with the current estimate
+    const double k = std::max(c.huber_min_px, c.huber_fraction * radius);
+    double lambda = 1e-3;
+    for (int it = 0; it < c.iterations_per_level; ++it) {
+      associate_all(P, T, radius, st);
+      if (st.matches.size() < 12) break;
+      const Linearisation L = linearise(P, T, st, k, true);
+      bool accepted = false;
+      Vec6 delta = Vec6::Zero();
+      for (int trial = 0; trial < 6 && !accepted; ++trial) {
+        Mat6 A = L.H;
+        const double floor_t = 1e-6 * std::max(1e-12, L.H.topLeftCorner<3, 3>().diagonal().maxCoeff());
+        const double floor_r = 1e-6 * std::max(1e-12, L.H.bottomRightCorner<3, 3>().diagonal().maxCoeff());
+        for (int d = 0; d < 6; ++d) A(d, d) += lambda * std::max(L.H(d, d), d < 3 ? floor_t : floor_r) + (d < 3 ? floor_t : floor_r);
+        delta = A.ldlt().solve(-L.g);
+        if (!delta.allFinite()) { lambda *= 10; continue; }
+        // Trust region: a step never moves more than 10 cm / 1 degree.
+        const double scale = std::max({1.0, delta.head<3>().norm() / 0.1, delta.tail<3>().norm() / geometry::deg2rad(1.0)});
+        delta /= scale;
+        const Isometry3 T_new = geometry::se3_exp(delta) * T;
+        const Linearisation Ln = linearise(P, T_new, st, k, false);
+        if (Ln.cost < L.cost) {
+          T = T_new;
+          lambda = std::max(1e-7, lambda / 3);
+          accepted = true;
+        } else {
+          lambda *= 4;
+        }
+      }
+      ++out.iterations;
+      if (!accepted || (delta.head<3>().norm() < 1e-5 && delta.tail<3>().norm() < 1e-6)) break;
+    }
+    associate_all(P, T, radius, st);
+#ifdef GALIBR_REFINE_DEBUG
+    { const Linearisation Ld = linearise(P, T, st, k, false);
+      std::vector<double> rs; for (const Match& m : st.matches) { double r; const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])].segs[static_cast<std::size_t>(m.seg)]; if (residual(*P.K, T, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g, &r, nullptr)) rs.push_back(r); }
+      std::sort(rs.begin(), rs.end()); if (!rs.empty()) std::fprintf(stderr, "  pct 5 25 50 75 95: %.2f %.2f %.2f %.2f %.2f\n", rs[rs.size()/20], rs[rs.size()/4], rs[rs.size()/2], rs[3*rs.size()/4], rs[19*rs.size()/20]);
+      std::fprintf(stderr, "level r=%.0f samples=%d matches=%zu rms=%.3f t=(%.4f %.4f %.4f)\n", radius, st.edge_points, st.matches.size(), std::sqrt(Ld.sum_r2 / std::max(1, Ld.n)), T.translation().x(), T.translation().y(), T.translation().z()); }
+#endif
+    out.final_state = std::move(st);
+    out.final_radius = radius;
+    ++out.levels;
+  }
+  out.T = T;
+  return out;
+}
+
+struct Uncertainty {
+  std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};
+  std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
+  double min_eig = 0;
+  bool ok = false;
+  int inliers = 0;
+  int segments = 0;
+  double rms = -1;
+};
+
+Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
+  const RefineConfig& c = *P.config;
+  Uncertainty u;
+  const double k = std::max(c.huber_min_px, c.huber_fraction * s.final_radius);
+  Mat6 H = Mat6::Zero();
+  double sum_w_r2 = 0, sum_r2 = 0;
+  int n = 0;
+  // Cluster-robust "meat": residuals on one image segment are correlated (one edge, one offset).
+  std::vector<std::pair<long, Vec6>> clusters;
+  std::vector<long> keys;
+  for (const Match& m : s.final_state.matches) {
+    const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])]
+                       .segs[static_cast<std::size_t>(m.seg)];
+    double r;
+    Eigen::Matrix<double, 1, 6> J;
+    if (!residual(*P.K, s.T, s.final_state.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g,
+                  &r, &J))
+      continue;
+    const double w = huber_weight(r, k);
+    H.noalias() += w * J.transpose() * J;
+    sum_w_r2 += w * r * r;
+    sum_r2 += r * r;
+    ++n;
+    const long key = static_cast<long>(m.kf) * 1000000L + m.seg;
+    clusters.emplace_back(key, (w * r) * J.transpose());
+  }
+  u.inliers = n;
+  if (n == 0) return u;
+  u.rms = std::sqrt(sum_r2 / n);
+  std::sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  Mat6 B = Mat6::Zero();
+  int segments = 0;
+  for (std::size_t i = 0; i < clusters.size();) {
+    Vec6 gsum = Vec6::Zero();
+    std::size_t j = i;
+    for (; j < clusters.size() && clusters[j].first == clusters[i].first; ++j) gsum += clusters[j].second;
+    B.noalias() += gsum * gsum.transpose();
+    ++segments;
+    i = j;
+  }
+  u.segments = segments;
+  if (!H.allFinite() || n <= 6) return u;
+  Vec6 dsq;
+  for (int i = 0; i < 6; ++i) dsq(i) = H(i, i) > 0 ? 1.0 / std::sqrt(H(i, i)) : 0.0;
+  if ((dsq.array() <= 0).any()) return u;
+  const Mat6 Hn = dsq.asDiagonal() * H * dsq.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Mat6> es(Hn);
+  u.min_eig = es.eigenvalues()(0);
+  if (!(u.min_eig > 1e-10)) return u;
+  const Mat6 Hn_inv = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  const Mat6 Hinv = dsq.asDiagonal() * Hn_inv * dsq.asDiagonal();
+  // Observability of axis i: its information after marginalising the other five axes, relative to
+  // the mean raw information of its group (translations or rotations). 1 = as informative as an
+  // average axis and independent of the others; near 0 = not constrained by these edges.
+  const double mean_t = H.topLeftCorner<3, 3>().diagonal().mean();
+  const double mean_r = H.bottomRightCorner<3, 3>().diagonal().mean();
+  for (int i = 0; i < 6; ++i) {
+    const double marginal = Hinv(i, i) > 0 ? 1.0 / Hinv(i, i) : 0.0;
+    const double ref = i < 3 ? mean_t : mean_r;
+    u.observability[static_cast<std::size_t>(i)] = ref > 0 ? std::min(1.0, std::sqrt(marginal / ref)) : 0.0;
+  }
+  const double s2 = sum_w_r2 / (n - 6);
+  const Mat6 cov_classic = s2 * Hinv;
+  const double small = segments > 6 ? static_cast<double>(segments) / (segments - 6) : 1e6;
+  const Mat6 cov_cluster = small * Hinv * B * Hinv;
+  for (int i = 0; i < 6; ++i)
+    u.sigma[static_cast<std::size_t>(i)] = std::sqrt(std::max({cov_classic(i, i), cov_cluster(i, i), 0.0}));
+  u.ok = true;
+  return u;
+}
+
+double rotation_angle(const Mat3& R) { return Eigen::AngleAxisd(R).angle(); }
+
+}  // namespace
+
+RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& K,
+                              const std::vector<RefineKeyframe>& keyframes, const Isometry3& T_init) {
+  RefineResult res;
+  res.T_camera_lidar = T_init;
+  res.T_half_a = res.T_half_b = T_init;
+  if (K.width <= 0 || K.height <= 0 || K.fx <= 0 || K.fy <= 0) {
+    res.reason_code = ReasonCode::kBadInput;
+    res.reason = "invalid camera intrinsics";
+    return res;
+  }
+  if (static_cast<int>(keyframes.size()) < std::max(1, config.min_keyframes)) {
+    res.reason_code = ReasonCode::kNotEnoughData;
+    res.reason = "edge refinement needs at least " + std::to_string(config.min_keyframes) +
+                 " keyframes, got " + std::to_string(keyframes.size());
+    return res;
+  }
+  // Image line segments, once per keyframe.
+  int max_w = 0, max_h = 0;
+  for (const auto& kf : keyframes) {
+    max_w = std::max(max_w, kf.image.cols);
+    max_h = std::max(max_h, kf.image.rows);
+  }
+  std::vector<KeyframeLines> lines(keyframes.size());
+  if (max_w > 0 && max_h > 0) {
+    ElsedDetector elsed(config.elsed, max_w, max_h);
+    for (std::size_t i = 0; i < keyframes.size(); ++i) {
+      if (keyframes[i].image.empty()) continue;
+      build_lines(elsed.detect(keyframes[i].image), K, config.min_segment_length_px, lines[i]);
+    }
+  }
+  Problem P;
+  P.config = &config;
+  P.K = &K;
+  P.lines = &lines;
+  P.keyframes = &keyframes;
+  for (std::size_t i = 0; i < keyframes.size(); ++i) P.kf_ids.push_back(static_cast<int>(i));
+
+  const SolveOutcome full = solve(P, T_init);
+  const Uncertainty u = uncertainty(P, full);
+  res.T_camera_lidar = full.T;
+  res.sigma = u.sigma;
+  res.observability = u.observability;
+  res.min_normalised_eigenvalue = u.min_eig;
+  res.keyframes_used = static_cast<int>(keyframes.size());
+  res.levels_run = full.levels;
+  res.iterations = full.iterations;
+
+  QualityFigures& f = res.figures;
+  f.edge_points = full.final_state.edge_points;
+  f.inliers = u.inliers;
+  f.segments_used = u.segments;
+  f.inlier_ratio = f.edge_points > 0 ? static_cast<double>(u.inliers) / f.edge_points : 0.0;
+  f.residual_px = u.rms;
+  f.sigma = u.sigma;
+  f.observability = u.observability;
+  f.hessian_ok = u.ok;
+
+  // Stability: refine two disjoint halves (even / odd keyframes) from the same start.
+  if (config.check_subsets && keyframes.size() >= 2 && u.ok) {
+    Problem A = P, B = P;
+    A.kf_ids.clear();
+    B.kf_ids.clear();
+    for (std::size_t i = 0; i < keyframes.size(); ++i) (i % 2 == 0 ? A : B).kf_ids.push_back(static_cast<int>(i));
+    const SolveOutcome sa = solve(A, T_init), sb = solve(B, T_init);
+    const Uncertainty ua = uncertainty(A, sa), ub = uncertainty(B, sb);
+    res.T_half_a = sa.T;
+    res.T_half_b = sb.T;
+    const Isometry3 D = sa.T * sb.T.inverse();
+    f.subset_checked = true;
+    f.subset_translation_m = D.translation().norm();
+    f.subset_rotation_rad = rotation_angle(D.linear());
+    const int need = std::max(1, config.gates.min_edge_points / 2);
+    f.subset_halves_ok = ua.ok && ub.ok && ua.inliers >= need && ub.inliers >= need;
+  }
+
+  const GateVerdict v = evaluate_gates(config.gates, f);
+  res.status = v.status;
+  res.reason_code = v.reason_code;
+  res.reason = v.reason;
+
+  auto& q = res.quality;
+  q["refine_edge_points"] = f.edge_points;
+  q["refine_inliers"] = f.inliers;
+  q["refine_inlier_ratio"] = f.inlier_ratio;
+  q["refine_segments"] = f.segments_used;
+  q["refine_residual_px"] = f.residual_px;
+  q["refine_min_normalised_eigenvalue"] = u.min_eig;
+  q["refine_levels"] = full.levels;
+  q["refine_iterations"] = full.iterations;
+  static const char* const axes[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  for (int i = 0; i < 6; ++i) q[std::string("refine_observability_") + axes[i]] = u.observability[static_cast<std::size_t>(i)];
+  if (f.subset_checked) {
+    q["refine_subset_translation_m"] = f.subset_translation_m;
+    q["refine_subset_rotation_deg"] = geometry::rad2deg(f.subset_rotation_rad);
+  }
+  return res;
 }
 
 void apply_to_result(const RefineResult& refine, CalibrationResult& result) {
+  for (const auto& [k, v] : refine.quality) result.quality[k] = v;
+  for (int i = 0; i < 6; ++i)
+    result.quality[std::string("refine_sigma_") + std::to_string(i)] = refine.sigma[static_cast<std::size_t>(i)];
+  result.stage = "refine";
   result.status = refine.status;
   result.reason_code = refine.reason_code;
-  result.reason = refine.reason;
-  result.T_camera_lidar = refine.T_camera_lidar;
-  result.sigma = refine.sigma;
-  for (const auto& [k, v] : refine.quality) result.quality[k] = v;
-  result.stage = "refine";
+  if (refine.status == CalibrationStatus::kConverged) {
+    result.reason = refine.reason;
+    result.T_camera_lidar = refine.T_camera_lidar;
+    result.sigma = refine.sigma;
+    for (auto& s : result.translation_source) s = "edges";
+    return;
+  }
+  // Not converged: the refined estimate is not trusted, so the reported extrinsic stays the one
+  // before refinement (GP-init), and the reason says why refinement did not confirm it.
+  result.reason = "edge refinement not converged: " + refine.reason;
 }
 
 }  // namespace galibr::refine

@@ -29,6 +29,7 @@ namespace galibr::refine {
 struct RefineKeyframe {
   cv::Mat image;                            // 8-bit gray or BGR, raw (distorted) camera image
   std::vector<Eigen::Vector3f> points;      // non-ground points, LiDAR frame at the image time
+  std::vector<Eigen::Vector3f> ground;      // optional: ground points (occupy depth, never edges)
   std::int64_t stamp_ns = 0;
 };
 
@@ -56,8 +57,9 @@ struct RefineResult {
   // 1-sigma of the error E = T_est * T_true^-1: translation x y z (m), roll pitch yaw (rad), i.e.
   // in the axes the paper's error metric (geometry::extrinsic_error) uses.
   std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};
-  // Per-DOF observability in [0,1]: sqrt(1 - R_i^2) of the normalised Hessian (1 = independent of
-  // the other axes, 0 = not observable). Also the smallest eigenvalue of the normalised Hessian.
+  // Per-DOF observability in [0,1]: sqrt of the axis' marginal information (1 / (H^-1)_ii) relative
+  // to the mean diagonal information of its group (translations / rotations); 0 = not observable.
+  // Also the smallest eigenvalue of the normalised Hessian D H D, D = diag(H)^-1/2.
   std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
   double min_normalised_eigenvalue = 0;
   QualityFigures figures;
@@ -73,7 +75,8 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
                               const std::vector<RefineKeyframe>& keyframes,
                               const Isometry3& T_camera_lidar_init);
 
-// Copies status, reason, T, sigma, quality and translation sources into a CalibrationResult.
+// Copies status, reason and quality into a CalibrationResult; T, sigma and translation sources
+// ("edges") only when converged (otherwise the earlier estimate is kept and the reason says why).
 void apply_to_result(const RefineResult& refine, CalibrationResult& result);
 
 }  // namespace galibr::refine

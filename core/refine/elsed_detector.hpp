@@ -56,16 +56,22 @@ class ElsedDetector {
  private:
   struct Pixel { std::int32_t x, y; };
   struct LineFit;
-  enum class Stop { kNone, kBorder, kNoGradient, kHitEdge, kOutliers, kFull };
   struct Walk;
+  enum class Stop { kBorder, kNoGradient, kHitEdge, kOutliers };
+  struct Task { Pixel start, prev; };
 
-  void find_anchors();
+  int scan_anchors(int anchor_threshold);
   void draw_from_anchor(int x, int y);
-  bool step(int x, int y, int px, int py, int* nx, int* ny) const;
-  Stop walk(Walk& w);
-  bool try_jump(Walk& w);
-  void finish_segment(const LineFit& fit, const Pixel& first, const Pixel& last);
+  // Draws without a segment from `cur` (already in window_) until a segment forms (true) or stop.
+  bool chain(Pixel cur, Pixel prev, bool record_seed, Walk& w, Pixel* seg_cur, Pixel* seg_prev);
+  // Extends, jumps and finishes a freshly formed segment; `anchor_back` (if non-null) is the anchor
+  // side still to draw from the segment's back end.
+  void grow_segment(Walk& w, Pixel cur, Pixel prev, const Task* anchor_back);
+  Stop extend(Walk& w, Pixel cur, Pixel prev);
+  bool try_jump(Walk& w, Pixel* cur, Pixel* prev);
+  void finish_segment(const Walk& w);
   bool validate_segment(const LineSegment& s, float* salience) const;
+  void step(int x, int y, int px, int py, int* nx, int* ny) const;
 
   ElsedConfig config_;
   int max_width_, max_height_;
@@ -73,11 +79,11 @@ class ElsedDetector {
   cv::Mat gray_buffer_;
   GradientImages grad_buffers_, grad_;
   cv::Mat edge_map_buffer_, edge_map_;  // CV_8U pixel labels
-  std::vector<Pixel> anchors_;
   std::vector<Pixel> window_;     // pixels of the current fit window (no segment yet)
   std::vector<Pixel> seed_;       // first pixels drawn from the anchor, reused for the other side
   std::vector<Pixel> outliers_;   // current outlier run
   std::vector<Pixel> jump_;       // tentative pixels of a jump
+  std::vector<Task> tasks_;       // restart branches (after a bend)
   std::vector<LineSegment> segments_;
   int anchors_found_ = 0;
   int segments_dropped_ = 0;

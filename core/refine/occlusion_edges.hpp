@@ -12,16 +12,24 @@
 namespace galibr::refine {
 
 struct OcclusionEdgeConfig {
-  int cell_px = 2;               // depth image cell size (pixels per cell side)
+  int cell_px = 1;               // depth image cell size (pixels per cell side)
   double min_depth_m = 1.0;      // camera-frame depth range kept
   double max_depth_m = 60.0;
-  int search_cells = 4;          // how far (cells) along each of 8 directions to look for a neighbour
+  int search_cells = 10;         // how far (cells) along each of 8 directions to look for a neighbour
   double jump_ratio = 0.10;      // background farther than depth*(1+ratio) + jump_min_m ...
   double jump_min_m = 0.5;       // ... counts as an occlusion jump
   bool empty_is_background = true;  // no return within search_cells counts as background (sky, far)
   int min_background_directions = 1;
   int direction_window_cells = 2;  // half-size of the window for the local edge direction (PCA)
   int border_cells = 2;          // ignore edges this close to the image border
+  // Emptiness above (below) a point within this angle of the highest (lowest) elevation in the
+  // cloud is the LiDAR's own field-of-view limit, not sky: it does not make a silhouette.
+  double fov_margin_rad = 0.02;
+  // The outermost sampled point lies on average half a sample spacing inside the true silhouette.
+  // The spacing along the normal is measured in the depth image (fraction of occupied cells on an
+  // inward walk) and the edge point moved outward by half of it (capped).
+  bool correct_sampling_bias = true;
+  double max_bias_correction_px = 4.0;
 };
 
 struct OcclusionEdgePoint {
@@ -30,6 +38,7 @@ struct OcclusionEdgePoint {
   Eigen::Vector2f tangent = Eigen::Vector2f::UnitX(); // local silhouette direction in the image
   Eigen::Vector2f normal = Eigen::Vector2f::UnitY();  // towards the background
   float depth = 0;                                    // camera-frame z (m)
+  float spacing_px = 0;  // estimated sample spacing along the normal (px)
   bool tangent_valid = false;  // false when the local silhouette has no clear direction
 };
 
@@ -38,16 +47,21 @@ class OcclusionEdgeExtractor {
  public:
   explicit OcclusionEdgeExtractor(const OcclusionEdgeConfig& config = {}) : config_(config) {}
   // Pinhole projection (distortion is handled on the image side by the refiner).
+  // `background_lidar` (optional, e.g. ground points) fills the depth image but never yields edge
+  // points, so an object standing on the ground has no false silhouette at its foot.
   void extract(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
-               const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out);
+               const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out,
+               const std::vector<Eigen::Vector3f>* background_lidar = nullptr);
   const OcclusionEdgeConfig& config() const { return config_; }
 
  private:
   OcclusionEdgeConfig config_;
   int gw_ = 0, gh_ = 0;
   std::vector<float> depth_;      // per cell, +inf when empty
+  std::vector<float> score_;      // outermost-point score per silhouette cell
   std::vector<int> index_;        // point index of the nearest point per cell, -1 when empty
   std::vector<unsigned char> edge_;
+  std::vector<unsigned char> near_top_, near_bottom_;
   std::vector<Eigen::Vector2f> normal_;
 };
 

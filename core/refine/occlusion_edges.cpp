@@ -1,0 +1,194 @@
+#include "core/refine/occlusion_edges.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace galibr::refine {
+
+namespace {
+constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+constexpr float kEmpty = std::numeric_limits<float>::infinity();
+}  // namespace
+
+void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
+                                     const Isometry3& T, std::vector<OcclusionEdgePoint>& out,
+                                     const std::vector<Eigen::Vector3f>* background) {
+  out.clear();
+  const OcclusionEdgeConfig& c = config_;
+  const int cell = std::max(1, c.cell_px);
+  if (K.width <= 0 || K.height <= 0 || pts.empty()) return;
+  gw_ = (K.width + cell - 1) / cell;
+  gh_ = (K.height + cell - 1) / cell;
+  const std::size_t n = static_cast<std::size_t>(gw_) * gh_;
+  depth_.assign(n, kEmpty);
+  index_.assign(n, -1);
+  edge_.assign(n, 0);
+  normal_.assign(n, Eigen::Vector2f::Zero());
+  near_top_.assign(n, 0);
+  near_bottom_.assign(n, 0);
+
+  // Elevation range of the cloud (LiDAR frame): the sensor's own vertical field of view.
+  float el_max = -10, el_min = 10;
+  for (const auto& p : pts) {
+    const float el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    el_max = std::max(el_max, el);
+    el_min = std::min(el_min, el);
+  }
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy);
+  const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
+  const float zmin = static_cast<float>(c.min_depth_m), zmax = static_cast<float>(c.max_depth_m);
+  const float margin = static_cast<float>(c.fov_margin_rad);
+  auto splat = [&](const Eigen::Vector3f& p, int idx) {
+    const Eigen::Vector3f q = R * p + t;
+    if (!(q.z() >= zmin && q.z() <= zmax)) return;
+    const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
+    if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) return;
+    const std::size_t k = static_cast<std::size_t>(static_cast<int>(v) / cell) * gw_ + static_cast<int>(u) / cell;
+    if (q.z() < depth_[k]) {
+      depth_[k] = q.z();
+      index_[k] = idx;
+    }
+  };
+  for (std::size_t i = 0; i < pts.size(); ++i) splat(pts[i], static_cast<int>(i));
+  if (background != nullptr)
+    for (const auto& p : *background) splat(p, -2);  // occupies the cell, never an edge
+
+  // Silhouette cells: a foreground point with a much farther (or no) neighbour in the camera view.
+  const int border = std::max(0, c.border_cells);
+  const int reach = std::max(1, c.search_cells);
+  const float ratio = static_cast<float>(c.jump_ratio), jmin = static_cast<float>(c.jump_min_m);
+  for (int gy = border; gy < gh_ - border; ++gy) {
+    for (int gx = border; gx < gw_ - border; ++gx) {
+      const std::size_t k = static_cast<std::size_t>(gy) * gw_ + gx;
+      const int idx = index_[k];
+      if (idx < 0) continue;
+      const Eigen::Vector3f& p = pts[static_cast<std::size_t>(idx)];
+      const float el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+      const bool top = el > el_max - margin, bottom = el < el_min + margin;
+      const float d = depth_[k];
+      const float jump = d * ratio + jmin;
+      Eigen::Vector2f nsum = Eigen::Vector2f::Zero();
+      int count = 0;
+      for (const auto& dir : kDirs) {
+        bool background_found = false, decided = false;
+        for (int s = 1; s <= reach; ++s) {
+          const int x = gx + dir[0] * s, y = gy + dir[1] * s;
+          if (x < 0 || y < 0 || x >= gw_ || y >= gh_) { decided = true; break; }  // unknown
+          const float dn = depth_[static_cast<std::size_t>(y) * gw_ + x];
+          if (dn == kEmpty) continue;
+          background_found = dn > d + jump;
+          decided = true;
+          break;
+        }
+        if (!decided) {
+          // Nothing within reach. Upward (downward) emptiness at the top (bottom) of the LiDAR's
+          // vertical field of view is not sky but the end of the scan.
+          const bool fov_limit = (dir[1] < 0 && top) || (dir[1] > 0 && bottom);
+          background_found = c.empty_is_background && !fov_limit;
+        }
+        if (background_found) {
+          nsum += Eigen::Vector2f(static_cast<float>(dir[0]), static_cast<float>(dir[1])).normalized();
+          ++count;
+        }
+      }
+      if (count >= std::max(1, c.min_background_directions) && count < 8 && nsum.norm() > 0.3f) {
+        edge_[k] = 1;
+        normal_[k] = nsum.normalized();
+      }
+    }
+  }
+
+  // Within each silhouette cell keep the foreground point nearest the background side (the cell's
+  // nearest point may lie anywhere in it; the outermost one is the silhouette).
+  score_.assign(n, -std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3f q = R * pts[i] + t;
+    if (!(q.z() >= zmin && q.z() <= zmax)) continue;
+    const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
+    if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) continue;
+    const std::size_t k = static_cast<std::size_t>(static_cast<int>(v) / cell) * gw_ + static_cast<int>(u) / cell;
+    if (!edge_[k]) continue;
+    const float d = depth_[k];
+    if (q.z() > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
+    const float sc = normal_[k].x() * u + normal_[k].y() * v;
+    if (sc > score_[k]) {
+      score_[k] = sc;
+      index_[k] = static_cast<int>(i);
+    }
+  }
+
+  // Local silhouette direction: principal axis of the neighbouring edge cells.
+  const int wdw = std::max(1, c.direction_window_cells);
+  for (int gy = 0; gy < gh_; ++gy) {
+    for (int gx = 0; gx < gw_; ++gx) {
+      const std::size_t k = static_cast<std::size_t>(gy) * gw_ + gx;
+      if (!edge_[k]) continue;
+      double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0;
+      int m = 0;
+      for (int y = std::max(0, gy - wdw); y <= std::min(gh_ - 1, gy + wdw); ++y)
+        for (int x = std::max(0, gx - wdw); x <= std::min(gw_ - 1, gx + wdw); ++x) {
+          if (!edge_[static_cast<std::size_t>(y) * gw_ + x]) continue;
+          const double X = x - gx, Y = y - gy;
+          sx += X; sy += Y; sxx += X * X; sxy += X * Y; syy += Y * Y;
+          ++m;
+        }
+      OcclusionEdgePoint e;
+      const Eigen::Vector2f nrm = normal_[k];
+      e.normal = nrm;
+      e.tangent = Eigen::Vector2f(-nrm.y(), nrm.x());
+      e.tangent_valid = false;
+      if (m >= 3) {
+        const double mx = sx / m, my = sy / m;
+        const double cxx = sxx / m - mx * mx, cxy = sxy / m - mx * my, cyy = syy / m - my * my;
+        const double ht = 0.5 * (cxx + cyy);
+        const double disc = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+        const double l1 = ht + disc, l2 = ht - disc;
+        if (l1 > 0 && l1 > 4.0 * std::max(0.0, l2)) {
+          double vx = cxy, vy = l1 - cxx;
+          if (std::abs(vx) + std::abs(vy) < 1e-12) { vx = l1 - cyy; vy = cxy; }
+          const double vn = std::hypot(vx, vy);
+          if (vn > 0) {
+            e.tangent = Eigen::Vector2f(static_cast<float>(vx / vn), static_cast<float>(vy / vn));
+            e.tangent_valid = true;
+          }
+        }
+      }
+      const Eigen::Vector3f& p = pts[static_cast<std::size_t>(index_[k])];
+      Eigen::Vector3f q = R * p + t;
+      e.depth = q.z();
+      if (c.correct_sampling_bias) {
+        // Walk inward (against the normal, snapped to the 8-neighbourhood) and count foreground cells.
+        const int sx = std::abs(nrm.x()) > 0.38f ? (nrm.x() > 0 ? -1 : 1) : 0;
+        const int sy = std::abs(nrm.y()) > 0.38f ? (nrm.y() > 0 ? -1 : 1) : 0;
+        const int L = 2 * reach;
+        const float d0 = depth_[k], tol = 0.5f * (d0 * ratio + jmin);
+        int occupied = 0, walked = 0;
+        for (int s = 1; s <= L; ++s) {
+          const int x = gx + sx * s, y = gy + sy * s;
+          if (x < 0 || y < 0 || x >= gw_ || y >= gh_) break;
+          ++walked;
+          const float dn = depth_[static_cast<std::size_t>(y) * gw_ + x];
+          if (dn != kEmpty && std::abs(dn - d0) < tol) ++occupied;
+        }
+        if (walked > 0 && (sx != 0 || sy != 0)) {
+          const float step_len = static_cast<float>(cell) * ((sx != 0 && sy != 0) ? 1.41421356f : 1.0f);
+          const float spacing = step_len * walked / std::max(1, occupied);
+          // project the walk direction's spacing on the normal
+          const float along = std::abs(Eigen::Vector2f(static_cast<float>(-sx), static_cast<float>(-sy)).normalized().dot(nrm));
+          e.spacing_px = spacing * along;
+          const float shift = std::min(static_cast<float>(c.max_bias_correction_px), 0.5f * e.spacing_px);
+          q.x() += shift * nrm.x() * q.z() / fx;
+          q.y() += shift * nrm.y() * q.z() / fy;
+        }
+      }
+      e.p_lidar = R.transpose() * (q - t);
+      e.pixel = Eigen::Vector2f(fx * q.x() / q.z() + cx, fy * q.y() / q.z() + cy);
+      out.push_back(e);
+    }
+  }
+}
+
+}  // namespace galibr::refine
