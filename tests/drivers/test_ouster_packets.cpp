@@ -152,8 +152,9 @@ TEST_P(OusterRoundTrip, EncodeThenDecodeGivesBackEveryField) {
   ASSERT_EQ(packets.size(), 512u / 16u);
   const PacketFormat fmt(info);
   for (const auto& p : packets) ASSERT_EQ(p.size(), fmt.packet_bytes());
-  if (fmt.has_crc())
+  if (fmt.has_crc()) {
     EXPECT_EQ(fmt.crc(packets[3].data()), crc64_xz(packets[3].data(), packets[3].size() - 8));
+  }
   const LidarFrame out = decode_all(info, packets);
   EXPECT_EQ(out.frame_id, in.frame_id);
   EXPECT_EQ(out.timestamp, in.timestamp);

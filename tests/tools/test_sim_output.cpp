@@ -1,7 +1,7 @@
 // `galibr sim` end to end on short sequences: output layout, byte-identical reruns for a seed,
 // different extrinsics for different seeds, and (when the recording is written) a pcap that
 // tshark decodes into the expected Ouster packets.
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
