@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -16,28 +17,56 @@ namespace galibr::drivers {
 namespace fs = std::filesystem;
 namespace {
 
+// Ground truth CSV: a header line naming the columns (at least scan,height_m,nx,ny,nz; the simulator
+// adds stamp_ns and roll/pitch), read by name so extra columns are allowed. Without a header the
+// first five columns are taken as scan,height_m,nx,ny,nz.
 std::vector<GroundTruthSample> read_ground_csv(const fs::path& path) {
   std::istringstream lines(read_text_file(path));
   std::vector<GroundTruthSample> out;
   std::string line;
   int number = 0;
+  const std::vector<std::string> required = {"scan", "height_m", "nx", "ny", "nz"};
+  std::vector<int> column = {0, 1, 2, 3, 4};
+  std::size_t min_fields = 5;
+  auto split = [](const std::string& text) {
+    std::vector<std::string> parts;
+    std::istringstream fields(text);
+    std::string f;
+    while (std::getline(fields, f, ',')) {
+      const auto b = f.find_first_not_of(" \t\r");
+      const auto e = f.find_last_not_of(" \t\r");
+      parts.push_back(b == std::string::npos ? std::string() : f.substr(b, e - b + 1));
+    }
+    return parts;
+  };
   while (std::getline(lines, line)) {
     ++number;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    if (number == 1 && line.find("scan") != std::string::npos) continue;  // header
-    std::istringstream fields(line);
-    std::string f;
-    std::vector<double> v;
-    while (std::getline(fields, f, ',')) {
+    const std::vector<std::string> parts = split(line);
+    if (number == 1 && line.find("scan") != std::string::npos) {  // header: map names to columns
+      min_fields = 0;
+      for (std::size_t k = 0; k < required.size(); ++k) {
+        const auto it = std::find(parts.begin(), parts.end(), required[k]);
+        if (it == parts.end())
+          throw InputError(path.string(), "header lacks column '" + required[k] + "' (need scan,height_m,nx,ny,nz)");
+        column[k] = static_cast<int>(it - parts.begin());
+        min_fields = std::max(min_fields, static_cast<std::size_t>(column[k]) + 1);
+      }
+      continue;
+    }
+    if (parts.size() < min_fields)
+      throw InputError(path.string(), "line " + std::to_string(number) + ": expected at least " +
+                                          std::to_string(min_fields) + " fields (scan,height_m,nx,ny,nz)");
+    double v[5];
+    for (int k = 0; k < 5; ++k) {
+      const std::string& f = parts[static_cast<std::size_t>(column[k])];
       char* end = nullptr;
       const double x = std::strtod(f.c_str(), &end);
-      while (end && (*end == ' ' || *end == '\r')) ++end;
-      if (end == f.c_str() || *end != '\0' || !std::isfinite(x))
-        throw InputError(path.string(), "line " + std::to_string(number) + ": expected numbers scan,height_m,nx,ny,nz");
-      v.push_back(x);
+      if (f.empty() || end == f.c_str() || *end != '\0' || !std::isfinite(x))
+        throw InputError(path.string(), "line " + std::to_string(number) + ": field '" + required[k] +
+                                            "' is not a number: '" + f + "'");
+      v[k] = x;
     }
-    if (v.size() != 5)
-      throw InputError(path.string(), "line " + std::to_string(number) + ": expected 5 fields scan,height_m,nx,ny,nz");
     GroundTruthSample s;
     s.scan = static_cast<int>(v[0]);
     s.height_m = v[1];
