@@ -78,13 +78,8 @@ std::vector<GroundTruthSample> read_ground_csv(const fs::path& path) {
 
 Truth load_sim_truth(const fs::path& file) {
   const std::string where = file.string();
-  YAML::Node root;
-  try {
-    root = YAML::Load(read_text_file(file));
-  } catch (const YAML::Exception& e) {
-    throw InputError(where, std::string("malformed YAML: ") + e.what());
-  }
-  if (!root.IsMap()) throw InputError(where, "expected a truth mapping with T_camera_lidar");
+  const YAML::Node root =
+      load_yaml_mapping(read_text_file(file), where, "expected a truth mapping with T_camera_lidar");
   Truth t;
   t.source = where;
   t.T_camera_lidar = yaml_to_isometry(root["T_camera_lidar"], "T_camera_lidar", where);

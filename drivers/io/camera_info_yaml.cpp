@@ -1,6 +1,7 @@
 #include "drivers/io/camera_info_yaml.hpp"
 
 #include "drivers/io/text_file.hpp"
+#include "drivers/io/yaml_matrix.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,17 +11,6 @@
 
 namespace galibr::drivers {
 namespace {
-
-template <typename T>
-T scalar(const YAML::Node& root, const std::string& key, const std::string& where) {
-  const YAML::Node n = root[key];
-  if (!n) throw InputError(where, "missing key '" + key + "'");
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(where, "key '" + key + "' has the wrong type");
-  }
-}
 
 std::vector<double> matrix_data(const YAML::Node& root, const std::string& key, std::size_t min_count,
                                 std::size_t max_count, const std::string& where) {
@@ -56,16 +46,10 @@ std::vector<double> matrix_data(const YAML::Node& root, const std::string& key, 
 }  // namespace
 
 CameraIntrinsics parse_camera_info_yaml(const std::string& text, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(where, std::string("malformed YAML: ") + e.what());
-  }
-  if (!root.IsMap()) throw InputError(where, "expected a ROS camera_info YAML mapping");
+  const YAML::Node root = load_yaml_mapping(text, where, "expected a ROS camera_info YAML mapping");
   CameraIntrinsics c;
-  c.width = scalar<int>(root, "image_width", where);
-  c.height = scalar<int>(root, "image_height", where);
+  c.width = required_yaml<int>(root, "image_width", where);
+  c.height = required_yaml<int>(root, "image_height", where);
   if (c.width <= 0 || c.height <= 0) throw InputError(where, "image_width/image_height must be positive");
   const auto K = matrix_data(root, "camera_matrix", 9, 9, where);
   if (!(K[0] > 0) || !(K[4] > 0) || K[3] != 0 || K[6] != 0 || K[7] != 0 || std::abs(K[8] - 1) > 1e-9)
@@ -74,7 +58,7 @@ CameraIntrinsics parse_camera_info_yaml(const std::string& text, const std::stri
   c.fy = K[4];
   c.cx = K[2];
   c.cy = K[5];
-  c.distortion_model = root["distortion_model"] ? scalar<std::string>(root, "distortion_model", where) : "plumb_bob";
+  c.distortion_model = root["distortion_model"] ? required_yaml<std::string>(root, "distortion_model", where) : "plumb_bob";
   if (c.distortion_model != "plumb_bob" && c.distortion_model != "rational_polynomial" &&
       c.distortion_model != "equidistant" && c.distortion_model != "none")
     throw InputError(where, "distortion_model '" + c.distortion_model +

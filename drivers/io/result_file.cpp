@@ -24,17 +24,6 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
-template <typename T>
-T required(const YAML::Node& root, const std::string& key, const std::string& where) {
-  const YAML::Node n = root[key];
-  if (!n) throw InputError(where, "missing key '" + key + "'");
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(where, "key '" + key + "' has the wrong type");
-  }
-}
-
 std::map<std::string, double> number_map(const YAML::Node& root, const std::string& key,
                                          const std::string& where) {
   std::map<std::string, double> out;
@@ -78,19 +67,14 @@ std::string format_result_yaml(const CalibrationResult& r) {
 }
 
 CalibrationResult parse_result_yaml(const std::string& text, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(where, std::string("malformed YAML: ") + e.what());
-  }
-  if (!root.IsMap()) throw InputError(where, "expected a Galibr result YAML mapping (status, T_camera_lidar, ...)");
+  const YAML::Node root =
+      load_yaml_mapping(text, where, "expected a Galibr result YAML mapping (status, T_camera_lidar, ...)");
   CalibrationResult r;
-  const auto status = required<std::string>(root, "status", where);
+  const auto status = required_yaml<std::string>(root, "status", where);
   if (!parse_status(status, &r.status))
     throw InputError(where, "status '" + status + "' unknown (expected converged, not_converged or failed)");
-  r.reason = required<std::string>(root, "reason", where);
-  const int code = required<int>(root, "reason_code", where);
+  r.reason = required_yaml<std::string>(root, "reason", where);
+  const int code = required_yaml<int>(root, "reason_code", where);
   if (!reason_code_from_int(code, &r.reason_code))
     throw InputError(where, "reason_code " + std::to_string(code) + " out of range");
   r.T_camera_lidar = yaml_to_isometry(root["T_camera_lidar"], "T_camera_lidar", where);
@@ -116,7 +100,7 @@ CalibrationResult parse_result_yaml(const std::string& text, const std::string& 
       r.translation_source[static_cast<std::size_t>(i)] = t[axes[i]].as<std::string>();
     }
   }
-  r.stage = required<std::string>(root, "stage", where);
+  r.stage = required_yaml<std::string>(root, "stage", where);
   if (r.stage != "none" && r.stage != "gp-init" && r.stage != "refine")
     throw InputError(where, "stage '" + r.stage + "' unknown (expected none, gp-init or refine)");
   r.timings_s = number_map(root, "timings_s", where);

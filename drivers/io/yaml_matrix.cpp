@@ -9,6 +9,17 @@
 
 namespace galibr::drivers {
 
+YAML::Node load_yaml_mapping(const std::string& text, const std::string& where, const std::string& not_a_mapping) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where, std::string("malformed YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw InputError(where, not_a_mapping);
+  return root;
+}
+
 Isometry3 yaml_to_isometry(const YAML::Node& node, const std::string& key, const std::string& where) {
   if (!node) throw InputError(where, "missing key '" + key + "' (expected a 4x4 list of lists)");
   if (!node.IsSequence() || node.size() != 4)
