@@ -11,7 +11,13 @@ foreach(suite core drivers rt firmware_host tools e2e)
       GALIBR_SHARED_DATA="${GALIBR_SHARED_DATA}"
       GALIBR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       GALIBR_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-    gtest_discover_tests(test_${suite} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    if(suite STREQUAL "e2e")
+      # The HIL test replays at 1x real time and checks sensor liveness: run it alone, not beside
+      # CPU-heavy suites that would starve galibrd's threads on a 2-core machine.
+      gtest_discover_tests(test_${suite} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+    else()
+      gtest_discover_tests(test_${suite} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
   endif()
 endforeach()
 if(GALIBR_BUILD_BENCHMARKS)
