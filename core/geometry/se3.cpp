@@ -84,4 +84,12 @@ ExtrinsicError extrinsic_error(const Isometry3& T_est, const Isometry3& T_gt) {
   return err;
 }
 
+ExtrinsicError extrinsic_error_lidar_axes(const Isometry3& T_est, const Isometry3& T_gt) {
+  const Isometry3 E = T_gt.inverse() * T_est;
+  ExtrinsicError err;
+  err.translation = E.translation();
+  err.rpy = rotation_to_rpy(E.linear());
+  return err;
+}
+
 }  // namespace galibr::geometry

@@ -27,6 +27,10 @@ struct ExtrinsicError {
   Vec3 rpy = Vec3::Zero();
 };
 ExtrinsicError extrinsic_error(const Isometry3& T_est, const Isometry3& T_gt);
+// The same error seen from the LiDAR: E_l = T_gt^-1 * T_est (LiDAR axes: x forward, y left, z up),
+// so z is the height error and roll/pitch are the tilts about the forward and left axes — the axes
+// the paper's GP-init discussion uses ("z, roll and pitch"). Same rotation angle as extrinsic_error.
+ExtrinsicError extrinsic_error_lidar_axes(const Isometry3& T_est, const Isometry3& T_gt);
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double deg2rad(double d) { return d * kPi / 180.0; }

@@ -60,6 +60,32 @@ TEST(Eval, KnownPerturbationGivesItsErrors) {
   EXPECT_NE(table.find("  1.000"), std::string::npos) << table;
 }
 
+// A KITTI-like mount (camera x right, y down, z forward; LiDAR x forward, y left, z up). Raising the
+// camera's estimate of the LiDAR by 3 cm and tilting it 0.5 deg about the LiDAR's forward axis must
+// show as z = 3 cm and roll = 0.5 deg in LiDAR axes, and as y and pitch-about-camera-z in camera axes.
+TEST(Eval, LidarAxesShowHeightAsZAndTiltAsRoll) {
+  Isometry3 gt = Isometry3::Identity();
+  gt.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // rows: camera x = -lidar y, y = -lidar z, z = lidar x
+  gt.translation() = Vec3(0.0, -0.08, -0.27);
+  Isometry3 E_lidar = Isometry3::Identity();  // error in LiDAR axes: T_est = T_gt * E_lidar
+  E_lidar.linear() = geometry::rpy_to_rotation(Vec3(geometry::deg2rad(0.5), 0, 0));
+  E_lidar.translation() = Vec3(0, 0, 0.03);
+  CalibrationResult r;
+  r.T_camera_lidar = gt * E_lidar;
+  const EvalReport rep = evaluate(r, gt);
+  EXPECT_NEAR(rep.final_errors.lidar_translation_cm.z(), 3.0, 1e-9);
+  EXPECT_NEAR(rep.final_errors.lidar_translation_cm.x(), 0.0, 1e-9);
+  EXPECT_NEAR(rep.final_errors.lidar_rotation_deg.x(), 0.5, 1e-9);
+  EXPECT_NEAR(rep.final_errors.lidar_rotation_deg.y(), 0.0, 1e-9);
+  // Camera axes: the rotation is about camera z (LiDAR x); the same angle overall.
+  EXPECT_NEAR(std::abs(rep.final_errors.rotation_deg.z()), 0.5, 1e-9);
+  EXPECT_NEAR(rep.final_errors.rotation_angle_deg, 0.5, 1e-9);
+  const auto j = nlohmann::json::parse(format_json(rep));
+  EXPECT_NEAR(j["lidar_axes"]["translation_cm"][2].get<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(j["lidar_axes"]["rotation_deg"][0].get<double>(), 0.5, 1e-9);
+  EXPECT_NE(format_table(rep).find("lidar axes"), std::string::npos);
+}
+
 TEST(Eval, IdenticalIsZero) {
   CalibrationResult r;
   r.T_camera_lidar = truth_transform();

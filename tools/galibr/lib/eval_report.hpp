@@ -13,6 +13,9 @@ struct AxisErrors {
   Vec3 rotation_deg = Vec3::Zero();    // signed roll, pitch, yaw
   double translation_norm_cm = 0;
   double rotation_angle_deg = 0;       // angle of E's rotation
+  // The same error in LiDAR axes (E_l = T_gt^-1 * T_est; x forward, y left, z up): z is height.
+  Vec3 lidar_translation_cm = Vec3::Zero();
+  Vec3 lidar_rotation_deg = Vec3::Zero();
 };
 
 struct EvalReport {
@@ -27,7 +30,8 @@ EvalReport evaluate(const CalibrationResult& result, const Isometry3& T_gt);
 // Paper-style table (absolute values): | stage | x y z (cm) | roll pitch yaw (deg) |.
 std::string format_table(const EvalReport& report);
 // One JSON line: {"status":..,"translation_cm":[|x|,|y|,|z|],"rotation_deg":[|r|,|p|,|y|],
-//  "translation_norm_cm":..,"rotation_angle_deg":..,"init":{...same keys...} or null}
+//  "translation_norm_cm":..,"rotation_angle_deg":..,
+//  "lidar_axes":{"translation_cm":[..],"rotation_deg":[..]},"init":{...same keys...} or null}
 std::string format_json(const EvalReport& report);
 
 }  // namespace galibr::tools
