@@ -12,6 +12,8 @@ OusterPcapSource::OusterPcapSource(const std::filesystem::path& pcap, SensorInfo
       reader_(pcap, config.pcap),
       assembler_(info_, config.assembler),
       lut_(info_),
+      imu_decoder_(info_),
+      imu_scratch_(imu_decoder_.samples_per_packet()),
       source_(pcap.string()) {}
 
 void OusterPcapSource::pump() {
@@ -30,6 +32,19 @@ void OusterPcapSource::pump() {
     const bool lidar = !imu && (lidar_port == 0 ? d->payload.size() == lidar_size : d->dst_port == lidar_port);
     if (imu) {
       ++imu_;
+      const char* error = nullptr;
+      const int n = imu_decoder_.decode(d->payload.data(), d->payload.size(), imu_scratch_, &error);
+      if (n < 0) {
+        if (imu_bad_++ == 0)
+          imu_first_error_ = source_ + ": UDP datagram " + std::to_string(udp_) + " (IMU port " +
+                             std::to_string(d->dst_port) + ", " + std::to_string(d->payload.size()) +
+                             " bytes): " + error;
+        continue;
+      }
+      // Pending samples are bounded: readers that never take them (the calibrator) do not grow.
+      if (imu_samples_.size() + static_cast<std::size_t>(n) <= kMaxPendingImuSamples)
+        imu_samples_.insert(imu_samples_.end(), imu_scratch_.begin(), imu_scratch_.begin() + n);
+      imu_decoded_ += static_cast<std::uint64_t>(n);
       continue;
     }
     if (!lidar) {
@@ -67,6 +82,8 @@ OusterPcapStats OusterPcapSource::stats() const {
   s.udp_packets = udp_;
   s.lidar_packets = assembler_.stats().packets;
   s.imu_packets = imu_;
+  s.imu_samples = imu_decoded_;
+  s.imu_bad_packets = imu_bad_;
   s.other_packets = other_;
   s.late_packets = assembler_.stats().late_packets;
   s.lost_packets = lost_;

@@ -5,6 +5,7 @@
 #include "drivers/io/input_error.hpp"
 #include "drivers/io/camera_info_yaml.hpp"
 #include "drivers/io/result_file.hpp"
+#include "drivers/ouster/ouster_pcap_source.hpp"
 #include "drivers/recording/recording_lidar.hpp"
 #include "drivers/truth.hpp"
 #include "tools/galibr/command.hpp"
@@ -61,6 +62,36 @@ int info_sequence(const InfoArgs& a) {
   return 0;
 }
 
+// IMU packets of an Ouster pcap: sample count, rate, mean |accel| (≈ 9.81 m/s² when the sensor is
+// level or still) and mean |gyro|, plus the first packet that failed to decode.
+void print_imu_summary(const fs::path& pcap, const fs::path& meta) {
+  drivers::ouster::OusterPcapSource src(pcap, meta);
+  std::size_t n = 0;
+  double accel = 0, gyro = 0;
+  std::int64_t first = 0, last = 0;
+  const auto take = [&] {
+    for (const auto& s : src.take_imu_samples()) {
+      if (n == 0) first = s.stamp_ns;
+      last = s.stamp_ns;
+      accel += s.accel_mps2.norm();
+      gyro += s.gyro_radps.norm();
+      ++n;
+    }
+  };
+  while (src.next_frame()) take();
+  take();
+  const auto st = src.stats();
+  std::printf("imu: %llu packets (%s), %zu samples", static_cast<unsigned long long>(st.imu_packets),
+              src.info().udp_profile_imu.c_str(), n);
+  if (n > 1 && last > first)
+    std::printf(", %.1f Hz", static_cast<double>(n - 1) / (static_cast<double>(last - first) * 1e-9));
+  if (n > 0) std::printf(", mean |accel| %.3f m/s^2, mean |gyro| %.4f rad/s", accel / n, gyro / n);
+  std::printf("\n");
+  if (st.imu_bad_packets > 0)
+    std::printf("imu: %llu packets failed to decode; first: %s\n",
+                static_cast<unsigned long long>(st.imu_bad_packets), src.imu_first_error().c_str());
+}
+
 int info_file(const InfoArgs& a) {
   const fs::path p = a.path;
   const std::string ext = p.extension().string();
@@ -72,6 +103,7 @@ int info_file(const InfoArgs& a) {
                 p.string().c_str(), li.model.c_str(), li.mode.c_str(), li.profile.c_str(),
                 static_cast<unsigned long long>(li.packets), static_cast<unsigned long long>(li.packets_other),
                 lidar->stamps_ns().size(), static_cast<unsigned long long>(li.packets_lost));
+    print_imu_summary(p, fs::exists(meta) ? meta : p.parent_path() / "lidar.json");
     return 0;
   }
   const std::string text_head = [&] {
