@@ -1,5 +1,6 @@
 #include "firmware_host/daemon.hpp"
 
+#include "drivers/io/result_file.hpp"
 #include "firmware_host/health_monitor.hpp"
 #include "firmware_host/state_machine.hpp"
 #include "rt/mailbox.hpp"
@@ -245,6 +246,15 @@ struct Daemon::Impl {
             persist_error = true;
             say("persist failed: " + error);
           }
+        }
+        // Every concluded attempt, good or not, for the operator and for comparing with an offline
+        // `galibr calibrate` run. It is never loaded back: only calibration.bin is (and only if converged).
+        const auto attempt = store.file().parent_path() / "last_attempt.yaml";
+        try {
+          drivers::write_result_file(attempt, r);
+          say("attempt written to " + attempt.string());
+        } catch (const std::exception& e) {
+          say(std::string("could not write ") + attempt.string() + ": " + e.what());
         }
         concluded.store(true);
       }

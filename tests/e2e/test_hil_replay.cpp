@@ -7,6 +7,7 @@
 // Every wait is bounded. Skips (with the reason) when a prerequisite binary/feature is absent;
 // a landed piece that fails (sim, replay, daemon) fails the test.
 #include "drivers/net/udp_socket.hpp"
+#include "tests/test_process.hpp"
 #include "tests/test_support.hpp"
 
 #include <fcntl.h>
@@ -31,51 +32,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Child {
-  pid_t pid = -1;
-};
-
-Child spawn(const std::vector<std::string>& args, const fs::path& log) {
-  Child c;
-  c.pid = ::fork();
-  if (c.pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return c;
-}
-
-// Exit code, or -1 when it had to be killed after `timeout`.
-int wait_for(const Child& c, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (::waitpid(c.pid, &status, WNOHANG) == c.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ::kill(c.pid, SIGKILL);
-  ::waitpid(c.pid, &status, 0);
-  return -1;
-}
-
-int run(const std::vector<std::string>& args, const fs::path& log, std::chrono::seconds timeout) {
-  return wait_for(spawn(args, log), timeout);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using galibr::test::Child;
+using galibr::test::run;
+using galibr::test::slurp;
+using galibr::test::spawn;
 
 bool contains(const fs::path& log, const std::string& what) { return slurp(log).find(what) != std::string::npos; }
 
@@ -164,8 +124,14 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   std::printf("%s", slurp(tmp / "replay.txt").c_str());
 
   // 4. Let the daemon conclude (bounded), then stop it.
-  int daemon_rc = wait_for(daemon, std::chrono::seconds(120));
+  const galibr::test::ChildExit daemon_exit = galibr::test::wait_child(daemon, std::chrono::seconds(120));
+  const int daemon_rc = daemon_exit.code;
   std::printf("galibrd exit %d:\n%s\n", daemon_rc, slurp(tmp / "galibrd.txt").c_str());
+  // Peak resident memory of the daemon on the quadruped config while it ran the whole pipeline on
+  // the replayed stream. The onboard issue's goal is <= 300 MB; measured 363 MB on 2026-12-14
+  // (README "Onboard runtime"), so it is reported here, not yet asserted.
+  std::printf("[ figure ] galibrd peak RSS during the replay: %.1f MB\n", daemon_exit.peak_rss_kb / 1024.0);
+  EXPECT_GT(daemon_exit.peak_rss_kb, 0);
   ASSERT_TRUE(fs::exists(tmp / "can.log")) << slurp(tmp / "galibrd.txt");
 
   // 5. Independent decode of the CAN log.

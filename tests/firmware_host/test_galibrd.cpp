@@ -5,6 +5,7 @@
 #include "drivers/can/galibr_messages.hpp"
 #include "drivers/can/udp_can_bus.hpp"
 
+#include "tests/test_process.hpp"
 #include "tests/test_support.hpp"
 
 #include <arpa/inet.h>
@@ -31,50 +32,11 @@ namespace {
 
 using namespace drivers::can;
 
-struct Child {
-  pid_t pid = -1;
-  std::filesystem::path log;
-};
-
-Child spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
-  Child c;
-  c.log = log;
-  c.pid = ::fork();
-  if (c.pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return c;
-}
-
-// Waits up to timeout for the child; kills it if it does not exit. Returns the exit code or -1.
-int wait_for(const Child& c, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
-    if (r == c.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ::kill(c.pid, SIGKILL);
-  ::waitpid(c.pid, &status, 0);
-  return -1;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using galibr::test::Child;
+using galibr::test::run;
+using galibr::test::slurp;
+using galibr::test::spawn;
+using galibr::test::wait_for;
 
 std::vector<CanFrame> frames_with_id(const std::filesystem::path& log, std::uint32_t id) {
   std::vector<CanFrame> out;
