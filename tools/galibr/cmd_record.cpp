@@ -17,6 +17,7 @@
 #include "drivers/net/udp_endpoint.hpp"
 #include "drivers/ouster/udp_receiver.hpp"
 #include "drivers/recording/frame_log.hpp"
+#include "drivers/recording/frame_release.hpp"
 #include "drivers/v4l2/camera_sources.hpp"
 #include "rt/counter.hpp"
 #include "rt/monotonic_time.hpp"
@@ -60,6 +61,8 @@ struct PcapSink : ou::PacketSink {
   void on_packet(const ou::ReceivedPacket& p) override {
     const std::uint16_t port = p.kind == ou::PacketKind::Lidar ? lidar_port : imu_port;
     writer->write_udp(realtime_ns(), port, port, {p.data, p.size});
+    // The LiDAR clock releases the frames of a `frames:` camera source (re-recording a replay).
+    if (p.kind == ou::PacketKind::Lidar && p.sensor_ns > 0) galibr::drivers::lidar_clock_feed().advance(p.sensor_ns);
   }
 };
 
@@ -132,7 +135,10 @@ int run(const RecordOptions& o) {
     }
     std::int64_t arrival = 0;
     const auto r = camera->poll(100'000'000, &frame, &arrival);
-    if (r == galibr::firmware::PollResult::kEnd) break;
+    if (r == galibr::firmware::PollResult::kEnd) {  // a finite source (frames:); the LiDAR goes on
+      camera.reset();
+      continue;
+    }
     if (r != galibr::firmware::PollResult::kData) continue;
     std::int64_t t = frame.stamp_ns;
     if (!lidar_clock_stamps) {
