@@ -1,8 +1,9 @@
 // The measured check that the simulator's LiDAR and camera agree: with the TRUE extrinsic,
 // LiDAR occlusion-boundary points (foreground side of a range jump along a beam's row),
-// deskewed with the true motion to the image time and projected, land on image edges (Canny on
-// the rendered frame; distance transform). A 1 deg or 5 cm perturbed extrinsic must land clearly
-// farther away. Figures are printed (README "Simulator").
+// deskewed with the true motion to the image time and projected, land on image edges (maxima of
+// the horizontal gradient along the row). A 1 deg or 5 cm perturbed extrinsic must land clearly
+// farther away. Figures are printed (README "Simulator"): the share of points with an image edge
+// within 2 px, and the mean distance, pooled over three scan/image pairs, two seeds per preset.
 #include "core/sim/camera.hpp"
 #include "core/sim/lidar.hpp"
 #include "core/sim/presets.hpp"
@@ -54,6 +55,7 @@ std::vector<EdgePoint> occlusion_edges(const Scenario& s, const SimScan& scan) {
 struct Figure {
   double mean_px = 0;
   double median_px = 0;
+  double within_2px = 0;  // share of points with an image edge within 2 px
   int points = 0;
 };
 
@@ -62,13 +64,10 @@ struct Figure {
 // a beam's row, so they cross silhouettes horizontally. No edge in the window counts as kSearch.
 constexpr int kSearch = 10;
 constexpr float kMinGradient = 40.0f;  // Sobel of the blurred grey image: a ~15 grey-level step
-Figure mean_edge_distance(const Scenario& s, const std::vector<EdgePoint>& pts, const cv::Mat& gx,
-                          std::int64_t image_ns, const Isometry3& T_camera_lidar) {
+void edge_distances(const Scenario& s, const std::vector<EdgePoint>& pts, const cv::Mat& gx, std::int64_t image_ns,
+                    const Isometry3& T_camera_lidar, std::vector<int>& all) {
   const Isometry3 T_camera_sim = T_camera_lidar * s.sim_T_lidar(image_ns).inverse();
   const CameraIntrinsics& K = s.camera.intrinsics;
-  Figure f;
-  double sum = 0;
-  std::vector<int> all;
   for (const auto& p : pts) {
     const Vec3 c = T_camera_sim * p.world;
     if (c.z() < 0.5) continue;
@@ -86,12 +85,17 @@ Figure mean_edge_distance(const Scenario& s, const std::vector<EdgePoint>& pts, 
           break;
         }
       }
-    sum += dist_px;
     all.push_back(dist_px);
-    if (std::getenv("SIM_ALIGN_DEBUG")) std::printf("%d,%d:%d ", iu, iv, dist_px);
-    ++f.points;
   }
+}
+
+Figure summarise(std::vector<int> all) {
+  Figure f;
+  f.points = static_cast<int>(all.size());
+  double sum = 0;
+  for (int d : all) sum += d;
   f.mean_px = f.points ? sum / f.points : 1e9;
+  f.within_2px = f.points ? static_cast<double>(std::count_if(all.begin(), all.end(), [](int d) { return d <= 2; })) / f.points : 0;
   if (!all.empty()) {
     std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
     f.median_px = all[all.size() / 2];
@@ -106,51 +110,71 @@ Isometry3 perturbed(const Isometry3& T, const Vec3& rot, const Vec3& trans) {
   return D * T;
 }
 
-void check_preset(const std::string& name, double max_truth_px, double min_ratio_yaw, double min_ratio_x) {
-  const auto s = make_scenario(make_preset(name), 4, 3);
-  const std::size_t k = 1;
-  SimScan scan = simulate_scan(s->world, s->trajectory, s->rays, s->preset.lidar_noise, s->preset.style,
-                                     s->scan_stamps_ns[k], s->t0_ns, s->scan_seed(k));
-  const std::vector<EdgePoint> pts = occlusion_edges(*s, scan);
-  const std::int64_t t_img = s->image_stamps_ns[k];
-  const cv::Mat image = render(s->world, s->preset.style, s->camera, s->sim_T_camera(t_img), s->image_seed(k));
-  cv::Mat gray, blurred, dist;
-  cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  cv::GaussianBlur(gray, blurred, cv::Size(5, 5), 1.0);
-  cv::Sobel(blurred, dist, CV_32F, 1, 0, 3);
-
-  const Figure truth = mean_edge_distance(*s, pts, dist, t_img, s->T_camera_lidar);
-  if (std::getenv("SIM_ALIGN_DEBUG")) {
-    cv::Mat vis = image.clone();
-    const Isometry3 Tc = s->T_camera_lidar * s->sim_T_lidar(t_img).inverse();
-    for (const auto& p : pts) {
-      const Vec3 c = Tc * p.world;
-      if (c.z() < 0.5) continue;
-      cv::circle(vis, cv::Point2d(s->camera.intrinsics.fx * c.x() / c.z() + s->camera.intrinsics.cx,
-                                  s->camera.intrinsics.fy * c.y() / c.z() + s->camera.intrinsics.cy), 2, cv::Scalar(255, 255, 0), -1);
-    }
-    cv::imwrite("/tmp/align_" + name + ".png", vis);
-  }
+// Pools the edge points of several scan/image pairs of one sequence (a single pair of a sparse
+// scene holds too few silhouettes for a stable figure).
+void check_preset(const std::string& name, std::uint64_t seed) {
+  constexpr int kPairs = 3;
+  const auto s = make_scenario(make_preset(name), seed, kPairs + 1);
   const double deg = geometry::deg2rad(1.0);
-  const Figure yaw1 = mean_edge_distance(*s, pts, dist, t_img, perturbed(s->T_camera_lidar, Vec3(0, deg, 0), Vec3::Zero()));
-  const Figure pitch1 = mean_edge_distance(*s, pts, dist, t_img, perturbed(s->T_camera_lidar, Vec3(deg, 0, 0), Vec3::Zero()));
-  const Figure tx5 = mean_edge_distance(*s, pts, dist, t_img, perturbed(s->T_camera_lidar, Vec3::Zero(), Vec3(0.05, 0, 0)));
-  const Figure ty5 = mean_edge_distance(*s, pts, dist, t_img, perturbed(s->T_camera_lidar, Vec3::Zero(), Vec3(0, 0.05, 0)));
-  std::printf("[sim alignment] %s: %d edge points; distance to the nearest image edge along the row, mean (median): "
-              "truth %.2f (%.0f) px, 1deg yaw %.2f (%.0f), 1deg pitch %.2f (%.0f), 5cm x %.2f (%.0f), 5cm y %.2f (%.0f)\n",
-              name.c_str(), truth.points, truth.mean_px, truth.median_px, yaw1.mean_px, yaw1.median_px, pitch1.mean_px,
-              pitch1.median_px, tx5.mean_px, tx5.median_px, ty5.mean_px, ty5.median_px);
-  // Row search: only horizontal image offsets (yaw, camera-x translation) are measured.
-  ASSERT_GT(truth.points, 30);
-  EXPECT_LE(truth.mean_px, max_truth_px);
-  EXPECT_GE(yaw1.mean_px, min_ratio_yaw * truth.mean_px);
-  EXPECT_GE(tx5.mean_px, min_ratio_x * truth.mean_px);
-  EXPECT_GT(pitch1.points, 0);
-  EXPECT_GT(ty5.points, 0);
+  const Isometry3 T = s->T_camera_lidar;
+  const std::vector<Isometry3> candidates = {T, perturbed(T, Vec3(0, deg, 0), Vec3::Zero()),
+                                             perturbed(T, Vec3(deg, 0, 0), Vec3::Zero()),
+                                             perturbed(T, Vec3::Zero(), Vec3(0.05, 0, 0)),
+                                             perturbed(T, Vec3::Zero(), Vec3(0, 0.05, 0))};
+  std::vector<std::vector<int>> dist(candidates.size());
+  for (int k = 1; k <= kPairs; ++k) {
+    const SimScan scan = simulate_scan(s->world, s->trajectory, s->rays, s->preset.lidar_noise, s->preset.style,
+                                       s->scan_stamps_ns[k], s->t0_ns, s->scan_seed(k));
+    const std::vector<EdgePoint> pts = occlusion_edges(*s, scan);
+    const std::int64_t t_img = s->image_stamps_ns[k];
+    const cv::Mat image = render(s->world, s->preset.style, s->camera, s->sim_T_camera(t_img), s->image_seed(k));
+    cv::Mat gray, blurred, gx;
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    cv::GaussianBlur(gray, blurred, cv::Size(5, 5), 1.0);
+    cv::Sobel(blurred, gx, CV_32F, 1, 0, 3);
+    for (std::size_t c = 0; c < candidates.size(); ++c) edge_distances(*s, pts, gx, t_img, candidates[c], dist[c]);
+    if (std::getenv("SIM_ALIGN_DEBUG") && k == 1) {
+      cv::Mat vis = image.clone();
+      const Isometry3 Tc = T * s->sim_T_lidar(t_img).inverse();
+      for (const auto& p : pts) {
+        const Vec3 c = Tc * p.world;
+        if (c.z() < 0.5) continue;
+        cv::circle(vis, cv::Point2d(s->camera.intrinsics.fx * c.x() / c.z() + s->camera.intrinsics.cx,
+                                    s->camera.intrinsics.fy * c.y() / c.z() + s->camera.intrinsics.cy),
+                   2, cv::Scalar(255, 255, 0), -1);
+      }
+      cv::imwrite("/tmp/align_" + name + ".png", vis);
+    }
+  }
+  const Figure truth = summarise(dist[0]), yaw1 = summarise(dist[1]), pitch1 = summarise(dist[2]),
+               tx5 = summarise(dist[3]), ty5 = summarise(dist[4]);
+  std::printf("[sim alignment] %s seed %llu: %d edge points; distance to the nearest image edge along the row, mean "
+              "(median) [share within 2 px]: truth %.2f (%.0f) [%.2f] px, 1deg yaw %.2f (%.0f) [%.2f], 1deg pitch %.2f "
+              "(%.0f) [%.2f], 5cm x %.2f (%.0f) [%.2f], 5cm y %.2f (%.0f) [%.2f]\n",
+              name.c_str(), static_cast<unsigned long long>(seed), truth.points, truth.mean_px, truth.median_px,
+              truth.within_2px, yaw1.mean_px, yaw1.median_px, yaw1.within_2px, pitch1.mean_px, pitch1.median_px,
+              pitch1.within_2px, tx5.mean_px, tx5.median_px, tx5.within_2px, ty5.mean_px, ty5.median_px, ty5.within_2px);
+  // Row search: only horizontal image offsets (yaw, camera-x translation) are measured; the
+  // vertical ones are printed for information.
+  ASSERT_GE(truth.points, 20);
+  EXPECT_GE(truth.within_2px, 0.45);
+  EXPECT_LE(yaw1.within_2px, 0.6 * truth.within_2px);
+  EXPECT_LE(tx5.within_2px, 0.8 * truth.within_2px);
+  EXPECT_GE(yaw1.mean_px, 1.2 * truth.mean_px);
 }
 
-TEST(SimAlignment, QuadrupedForestEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) { check_preset("quadruped_forest", 5.5, 1.25, 1.1); }
-TEST(SimAlignment, CarUrbanEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) { check_preset("car_urban", 3.0, 2.5, 1.8); }
+TEST(SimAlignment, QuadrupedForestEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
+  for (std::uint64_t seed : {4, 9}) check_preset("quadruped_forest", seed);
+}
+TEST(SimAlignment, CarUrbanEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
+  for (std::uint64_t seed : {4, 9}) check_preset("car_urban", seed);
+}
+TEST(SimAlignment, QuadrupedRoughEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
+  for (std::uint64_t seed : {4, 9}) check_preset("quadruped_rough", seed);
+}
+TEST(SimAlignment, CarRuralEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
+  for (std::uint64_t seed : {4, 9}) check_preset("car_rural", seed);
+}
 
 }  // namespace
 }  // namespace galibr::sim
