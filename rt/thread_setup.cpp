@@ -92,6 +92,19 @@ ThreadReport apply_thread_config(const ThreadConfig& config) {
 
 MemoryLockReport lock_memory() {
   MemoryLockReport report;
+  // MCL_ONFAULT (Linux >= 4.4): pages are locked as they are first touched instead of all at once.
+  // Plain MCL_CURRENT|MCL_FUTURE makes every mapped page resident, including the unused parts of
+  // every shared library OpenCV pulls in (GDAL, ICU data, codecs) and whole 8 MiB thread stacks:
+  // measured 372 MB peak RSS for galibrd on the quadruped replay against 158 MB unlocked. With
+  // ONFAULT what the pools, rings and warmed-up paths touched stays locked, which is what the
+  // real-time threads need (their stacks are prefaulted at thread start).
+#ifdef MCL_ONFAULT
+  if (mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) == 0) {
+    report.locked = true;
+    std::snprintf(report.text, sizeof report.text, "memory locked (mlockall current+future, on fault)");
+    return report;
+  }
+#endif
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     report.locked = true;
     std::snprintf(report.text, sizeof report.text, "memory locked (mlockall current+future)");

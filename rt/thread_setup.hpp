@@ -37,7 +37,8 @@ struct MemoryLockReport {
   char text[128] = {};
 };
 
-// mlockall(MCL_CURRENT | MCL_FUTURE); on failure reports why and leaves memory unlocked.
+// mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT), or without ONFAULT on kernels that lack it; on
+// failure reports why and leaves memory unlocked.
 MemoryLockReport lock_memory();
 
 // munlockall (for tests and orderly shutdown).

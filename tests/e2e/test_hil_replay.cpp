@@ -127,11 +127,11 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   const galibr::test::ChildExit daemon_exit = galibr::test::wait_child(daemon, std::chrono::seconds(120));
   const int daemon_rc = daemon_exit.code;
   std::printf("galibrd exit %d:\n%s\n", daemon_rc, slurp(tmp / "galibrd.txt").c_str());
-  // Peak resident memory of the daemon on the quadruped config while it ran the whole pipeline on
-  // the replayed stream. The onboard issue's goal is <= 300 MB; measured 363 MB on 2026-12-14
-  // (README "Onboard runtime"), so it is reported here, not yet asserted.
+  // Peak resident memory of the daemon on the quadruped config (memory locked) while it ran the
+  // whole pipeline on the replayed stream; the onboard issue's goal is <= 300 MB.
   std::printf("[ figure ] galibrd peak RSS during the replay: %.1f MB\n", daemon_exit.peak_rss_kb / 1024.0);
   EXPECT_GT(daemon_exit.peak_rss_kb, 0);
+  EXPECT_LT(daemon_exit.peak_rss_kb, 300 * 1024);
   ASSERT_TRUE(fs::exists(tmp / "can.log")) << slurp(tmp / "galibrd.txt");
 
   // 5. Independent decode of the CAN log.
