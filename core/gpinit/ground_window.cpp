@@ -81,8 +81,9 @@ const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
   const double step = dp.norm();
   if (step > 0) e.v = dp / step;
   const Vec3 up = config_.up_axis.normalized();
-  if (s.degenerate) why = WindowReason::kOdometryDegenerate;
-  else if (!s.has_ground || !s.normal.allFinite() || s.normal.norm() < 0.5) why = WindowReason::kNoGround;
+  // No ground is the more basic reason (a scan without ground often also leaves the odometry weak).
+  if (!s.has_ground || !s.normal.allFinite() || s.normal.norm() < 0.5) why = WindowReason::kNoGround;
+  else if (s.degenerate) why = WindowReason::kOdometryDegenerate;
   else if (e.n.dot(up) < std::cos(geometry::deg2rad(config_.max_tilt_deg))) why = WindowReason::kPlaneTooSteep;
   else if (!has_prev_) why = WindowReason::kFilling;
   else if (step < config_.min_step) why = WindowReason::kStandingStill;

@@ -135,7 +135,9 @@ void IeskfOdometry::propagate(double dt) {
 }
 
 int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
-                             const Eigen::Vector3f& w) {
+                             const Eigen::Vector3f& w, bool full) {
+  const float reuse = static_cast<float>(config_.reassociate_shift * voxel_);
+  const float reuse2 = reuse * reuse;
   const Eigen::Matrix3f Rf = R.cast<float>();
   const Eigen::Vector3f pf = p.cast<float>();
   const int k = std::clamp(config_.plane_neighbours, 3, 8);
@@ -147,10 +149,15 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
   int matched = 0;
   for (std::size_t s = 0; s < source_.size(); ++s) {
     Match& m = matches_[s];
-    m.valid = false;
     const std::uint32_t i = source_[s];
     const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
     const Eigen::Vector3f q = Rf * pb + pf;
+    if (!full && (q - m.query).squaredNorm() < reuse2) {
+      matched += m.valid;  // barely moved since its last search: same neighbours, same plane
+      continue;
+    }
+    m.valid = false;
+    m.query = q;
     if (map_.nearest(q, k, max_d2, nb, nd2) < k) continue;
     Eigen::Vector3f mean = Eigen::Vector3f::Zero();
     for (int j = 0; j < k; ++j) mean += nb[j];
@@ -182,6 +189,11 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
 
 void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
                                const Eigen::Vector3f& w, Mat6& A, Vec6& b, double& rms_range2) const {
+  // Residual of a source point (raw p_i at time tau_i from the reference time), deskewed with the
+  // current twist: r = n^T (R Exp(w tau) p_i + v tau + p) + d. Only the pose rows are used:
+  // [dtheta, dp] = [Exp(w tau) p_i x R^T n, n]. The twist is left to the motion model (its p-v
+  // correlation): the map was deskewed with earlier estimates of the same twist, so the scan's own
+  // shear would pull v and w towards the map's distortion rather than towards the motion.
   A.setZero();
   b.setZero();
   double wsum = 0, r2sum = 0;
@@ -192,19 +204,20 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
     const Match& m = matches_[s];
     if (!m.valid) continue;
     const std::uint32_t i = source_[s];
-    const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
+    const float tau = tau_[i];
+    const Eigen::Vector3f pb = deskew_point(raw_[i], tau, v_body, w);
     const Eigen::Vector3f q = Rf * pb + pf;
     const double r = static_cast<double>(m.normal.dot(q) + m.d);
     const double wt = 1.0 / (1.0 + r * r / c2);
     const Vec3 n = m.normal.cast<double>();
-    const Vec3 pbd = pb.cast<double>();
-    Vec6 J;
-    J.head<3>() = pbd.cross(R.transpose() * n);
-    J.tail<3>() = n;
-    A.selfadjointView<Eigen::Upper>().rankUpdate(J, wt);
-    b += wt * r * J;
+    const Vec3 prot = (pb - v_body * tau).cast<double>();  // Exp(w tau) p_i
+    Vec6 g;
+    g.head<3>() = prot.cross(R.transpose() * n);
+    g.tail<3>() = n;
+    A.selfadjointView<Eigen::Upper>().rankUpdate(g, wt);
+    b += (wt * r) * g;
     wsum += wt;
-    r2sum += wt * pbd.squaredNorm();
+    r2sum += wt * prot.squaredNorm();
   }
   A = A.selfadjointView<Eigen::Upper>();
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
@@ -227,12 +240,17 @@ void IeskfOdometry::update() {
   const int max_it = updates_ < 3 ? 4 * config_.max_iterations : config_.max_iterations;
   const int max_assoc = updates_ < 3 ? 4 * config_.max_associations : config_.max_associations;
   ++updates_;
+  // Deskew-then-register: the source points are deskewed with the twist at the latest association and
+  // kept so through the Gauss-Newton steps (re-deskewing inside them feeds each pose step back through
+  // the p-v correlation into the points, which converges slowly or not at all under a gait's wobble);
+  // a re-association re-deskews them with the updated twist.
+  Eigen::Vector3f v_body = Eigen::Vector3f::Zero(), wf = Eigen::Vector3f::Zero();
   for (int it = 0; it < max_it; ++it) {
-    const Eigen::Vector3f v_body = (R_.transpose() * v_).cast<float>();
-    const Eigen::Vector3f wf = w_.cast<float>();
     fresh = false;
     if (need_assoc) {
-      result_.matched_points = associate(R_, p_, v_body, wf);
+      v_body = (R_.transpose() * v_).cast<float>();
+      wf = w_.cast<float>();
+      result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
       ++associations;
       need_assoc = false;
       fresh = true;
@@ -258,23 +276,23 @@ void IeskfOdometry::update() {
     Vec6 b;
     double rms2 = 1.0;
     accumulate(R_, p_, v_body, wf, A, b, rms2);
-    // Degeneracy analysis in point equivalents: rotation scaled by the RMS range.
+    // Degeneracy analysis of the pose information in point equivalents: rotation scaled by the RMS range.
     const double L = std::sqrt(std::max(rms2, 1e-6));
     Vec6 dscale;
     dscale << 1.0 / L, 1.0 / L, 1.0 / L, 1.0, 1.0, 1.0;
     const Mat6 As = dscale.asDiagonal() * A * dscale.asDiagonal();
     Eigen::SelfAdjointEigenSolver<Mat6> es(As);
-    Vec6 bs = dscale.asDiagonal() * b;
-    Mat6 As_kept = As;
+    Mat6 Pm = Mat6::Identity();  // projector removing the weak directions (scaled coordinates)
+    // Weak: below an absolute floor, or small against the mean eigenvalue (scale-free: imperfect map
+    // normals give an unobservable direction some information that grows with the point count).
+    const double weak_below =
+        std::max(config_.degeneracy_min_info, config_.degeneracy_min_ratio * es.eigenvalues().mean());
     int weak = 0;
     for (int k = 0; k < 6; ++k) {
       result_.information[k] = es.eigenvalues()(k);
-      if (es.eigenvalues()(k) < config_.degeneracy_min_info) {
+      if (es.eigenvalues()(k) < weak_below) {
         const Vec6 u = es.eigenvectors().col(k);
-        if (config_.remap_degenerate) {
-          As_kept -= es.eigenvalues()(k) * u * u.transpose();
-          bs -= u * u.dot(bs);
-        }
+        Pm -= u * u.transpose();
         WeakDirection& wd = result_.weak[weak++];
         wd.rotation = u.head<3>();
         wd.translation = R_.transpose() * u.tail<3>();
@@ -284,10 +302,12 @@ void IeskfOdometry::update() {
     result_.weak_count = weak;
     result_.degenerate = weak > 0;
     result_.scale_m = L;
-    Vec6 inv_d;
-    inv_d << L, L, L, 1.0, 1.0, 1.0;
-    const Mat6 A_kept = inv_d.asDiagonal() * As_kept * inv_d.asDiagonal();
-    const Vec6 b_kept = inv_d.asDiagonal() * bs;
+    if (config_.remap_degenerate && weak > 0) {
+      // Solution remapping: the measurement's pose rows are projected off the weak directions.
+      const Mat6 Tp = dscale.cwiseInverse().asDiagonal() * Pm * dscale.asDiagonal();
+      A = Tp * A * Tp.transpose();
+      b = Tp * b;
+    }
     // Gauss-Newton step on the MAP cost (information form of the iterated Kalman update).
     Vec12 dx;
     dx.segment<3>(0) = so3_log(R0.transpose() * R_);
@@ -295,9 +315,9 @@ void IeskfOdometry::update() {
     dx.segment<3>(6) = v_ - v0;
     dx.segment<3>(9) = w_ - w0;
     S = P0inv;
-    S.topLeftCorner<6, 6>() += A_kept * inv_s2;
+    S.topLeftCorner<6, 6>() += A * inv_s2;
     Vec12 g = P0inv * dx;
-    g.head<6>() += b_kept * inv_s2;
+    g.head<6>() += b * inv_s2;
     const Vec12 step = -S.ldlt().solve(g);
     R_ = R_ * so3_exp(step.segment<3>(0));
     p_ += step.segment<3>(3);
@@ -369,10 +389,12 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
         map_.clear(voxel_);
         downsampler_.run(first_deskewed_.data(), first_deskewed_.size(), config_.map_voxel_factor * voxel_, insert_);
         for (std::uint32_t i : insert_) map_.insert(first_deskewed_[i]);
+        // Every pass starts from the same prior; only the map (the first scan's deskew) changes.
+        // (Keeping the previous pass's twist as the prior mean would add the same correction again.)
         R_ = R0;
         p_ = p0;
-        v_ = pass == 0 ? v0 : v_;
-        w_ = pass == 0 ? w0 : w_;
+        v_ = v0;
+        w_ = w0;
         P_ = P0;
         update();
       }

@@ -10,8 +10,9 @@
 // sweep (stamp_ns + (min time_s + max time_s) / 2); deskewed points are expressed there.
 //
 // Per scan: range filter -> voxel downsample (source) -> CV propagation -> iterated update
-// (re-deskew source points with the current twist, nearest 5 map points, PCA plane, robust
-// point-to-plane residuals, Gauss-Newton step on the MAP cost; re-associate after each converged step)
+// (deskew source points with the current twist, nearest 5 map points, PCA plane, robust
+// point-to-plane residuals, Gauss-Newton steps on the MAP cost with the points held; after a
+// converged step re-deskew and re-associate, re-searching only the points that moved)
 // -> degeneracy analysis of the 6x6 pose information -> deskew the full cloud -> map insertion.
 // No allocation per scan after construction (buffers sized by OdometryConfig).
 #include "core/lidar/voxel_downsample.hpp"
@@ -46,6 +47,9 @@ struct OdometryConfig {
   double plane_max_error = 0.1;      // m, every neighbour must lie this close to its plane
   double neighbour_max_dist = 0.0;   // m, gate on the k-th neighbour; 0 = 2 * voxel_size
   double robust_scale = 0.1;         // m, Cauchy kernel scale on point-to-plane residuals
+  // A re-association (after a converged step) searches the neighbours of a point again only when it
+  // moved more than this fraction of voxel_size since its last search; otherwise its plane is kept.
+  double reassociate_shift = 0.05;
   // Filter.
   double measurement_sigma = 0.05;   // m, point-to-plane residual noise
   double accel_psd = 4.0;            // (m/s^2)^2/Hz, white linear acceleration
@@ -55,11 +59,14 @@ struct OdometryConfig {
   double nominal_scan_period = 0.1;  // s, used when stamps do not advance
   int max_iterations = 10;
   int max_associations = 4;
-  double converge_rotation = 1e-5;   // rad, step norm
-  double converge_translation = 1e-4;  // m
+  double converge_rotation = 1e-4;   // rad, step norm
+  double converge_translation = 1e-3;  // m
   // Degeneracy: eigenvalues of the 6x6 pose information in point equivalents (rotation scaled by
   // the RMS range of the matched points); directions below this are degenerate.
   double degeneracy_min_info = 10.0;
+  // ... or below this fraction of the mean eigenvalue (measured: a featureless corridor's axis
+  // 0.07, KITTI road scans >= 0.16, the synthetic yard >= 0.2).
+  double degeneracy_min_ratio = 0.1;
   // Drop the measured information along degenerate directions (solution remapping: those directions
   // follow the constant-velocity prediction). Off by default: the filter's prior already weighs them.
   bool remap_degenerate = false;
@@ -122,7 +129,7 @@ class IeskfOdometry {
   void load_points(const LidarScan& scan);
   void choose_voxel_size();
   void propagate(double dt);
-  int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w);
+  int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
   void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
                   Mat6& A, Vec6& b, double& rms_range2) const;
   void update();
@@ -155,6 +162,7 @@ class IeskfOdometry {
   std::vector<float> first_tau_;
   struct Match {
     Eigen::Vector3f normal;  // world
+    Eigen::Vector3f query;   // world position of the point when its neighbours were searched
     float d = 0;             // n.x + d = 0
     bool valid = false;
   };

@@ -16,6 +16,12 @@ bool VoxelDownsampler::add(const Eigen::Vector3f& p, float inv) {
   const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
   const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
   const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
+  // Consecutive points of a scan often share a voxel: a repeat of the previous key is a duplicate.
+  if (have_last_ && x == last_[0] && y == last_[1] && z == last_[2]) return false;
+  have_last_ = true;
+  last_[0] = x;
+  last_[1] = y;
+  last_[2] = z;
   std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u ^ static_cast<std::uint32_t>(y) * 19349669u ^
                     static_cast<std::uint32_t>(z) * 83492791u;
   h ^= h >> 16;
@@ -47,6 +53,7 @@ void VoxelDownsampler::run(const Eigen::Vector3f* pts, std::size_t n, double vox
   }
   used_ = 0;
   dropped_ = 0;
+  have_last_ = false;
   const float inv = static_cast<float>(1.0 / voxel_size);
   for (std::size_t i = 0; i < n; ++i)
     if (add(pts[i], inv)) out.push_back(static_cast<std::uint32_t>(i));
@@ -61,6 +68,7 @@ void VoxelDownsampler::run(const Eigen::Vector3f* pts, const std::uint32_t* indi
   }
   used_ = 0;
   dropped_ = 0;
+  have_last_ = false;
   const float inv = static_cast<float>(1.0 / voxel_size);
   for (std::size_t i = 0; i < n; ++i)
     if (add(pts[indices[i]], inv)) out.push_back(indices[i]);

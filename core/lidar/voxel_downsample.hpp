@@ -39,6 +39,8 @@ class VoxelDownsampler {
   std::size_t max_voxels_ = 0;
   std::size_t used_ = 0;
   std::size_t dropped_ = 0;
+  bool have_last_ = false;
+  std::int32_t last_[3] = {0, 0, 0};
 };
 
 }  // namespace galibr::lidar

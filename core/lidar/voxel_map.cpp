@@ -35,7 +35,7 @@ void VoxelMap::clear(double voxel_size) {
   inv_voxel_ = static_cast<float>(1.0 / voxel_size);
   const double spacing = voxel_size / std::sqrt(static_cast<double>(max_points_));
   min_spacing2_ = static_cast<float>(spacing * spacing);
-  std::fill(slots_.begin(), slots_.end(), kNone);
+  std::fill(slots_.begin(), slots_.end(), Slot{});
   std::fill(counts_.begin(), counts_.end(), 0);
   size_ = 0;
   evictions_ = 0;
@@ -67,9 +67,9 @@ std::uint32_t VoxelMap::hash(const Key& k) const {
 std::uint32_t VoxelMap::find(const Key& k) const {
   std::uint32_t s = hash(k);
   while (true) {
-    const std::uint32_t v = slots_[s];
-    if (v == kNone) return kNone;
-    if (keys_[v] == k) return v;
+    const Slot& slot = slots_[s];
+    if (slot.voxel == kNone) return kNone;
+    if (slot.key == k) return slot.voxel;
     s = (s + 1) & mask_;
   }
 }
@@ -78,16 +78,16 @@ void VoxelMap::erase_slot(std::uint32_t slot) {
   // Backward-shift deletion keeps probe chains intact without tombstones.
   std::uint32_t hole = slot;
   std::uint32_t s = (slot + 1) & mask_;
-  slots_[hole] = kNone;
-  while (slots_[s] != kNone) {
-    const std::uint32_t v = slots_[s];
-    const std::uint32_t home = hash(keys_[v]);
+  slots_[hole] = Slot{};
+  while (slots_[s].voxel != kNone) {
+    const std::uint32_t v = slots_[s].voxel;
+    const std::uint32_t home = hash(slots_[s].key);
     // Move v into the hole if its home position is not cyclically in (hole, s].
     const bool in_range = (hole <= s) ? (home > hole && home <= s) : (home > hole || home <= s);
     if (!in_range) {
-      slots_[hole] = v;
+      slots_[hole] = slots_[s];
       slot_of_[v] = hole;
-      slots_[s] = kNone;
+      slots_[s] = Slot{};
       hole = s;
     }
     s = (s + 1) & mask_;
@@ -125,8 +125,8 @@ std::uint32_t VoxelMap::allocate(const Key& k) {
   keys_[v] = k;
   counts_[v] = 0;
   std::uint32_t s = hash(k);
-  while (slots_[s] != kNone) s = (s + 1) & mask_;
-  slots_[s] = v;
+  while (slots_[s].voxel != kNone) s = (s + 1) & mask_;
+  slots_[s] = Slot{k, v};
   slot_of_[v] = s;
   push_front(v);
   ++size_;
@@ -193,8 +193,8 @@ std::size_t VoxelMap::point_count() const {
 
 std::size_t VoxelMap::memory_bytes() const {
   return keys_.capacity() * sizeof(Key) + counts_.capacity() + points_.capacity() * sizeof(Point) +
-         (prev_.capacity() + next_.capacity() + slot_of_.capacity() + slots_.capacity()) *
-             sizeof(std::uint32_t);
+         (prev_.capacity() + next_.capacity() + slot_of_.capacity()) * sizeof(std::uint32_t) +
+         slots_.capacity() * sizeof(Slot);
 }
 
 bool VoxelMap::oldest_key(int* x, int* y, int* z) const {

@@ -8,7 +8,7 @@
 // LRU list orders voxels by their last insertion; when the pool is full the least recently updated
 // voxel is evicted. No operation allocates after construction.
 //
-// Memory (bytes) ~= capacity * (12 * max_points_per_voxel + 32) + 8 * capacity (hash slots)
+// Memory (bytes) ~= capacity * (12 * max_points_per_voxel + 29) + 16 * 2..4 * capacity (hash slots)
 // (see memory_bytes()).
 #include <Eigen/Core>
 
@@ -81,8 +81,13 @@ class VoxelMap {
   std::vector<std::uint8_t> counts_;
   std::vector<Point> points_;  // capacity * max_points
   std::vector<std::uint32_t> prev_, next_;
+  // A hash slot holds the voxel's key next to its index, so a probe touches one cache line.
+  struct Slot {
+    Key key;
+    std::uint32_t voxel = kNone;
+  };
   std::vector<std::uint32_t> slot_of_;  // voxel -> hash slot
-  std::vector<std::uint32_t> slots_;    // hash slot -> voxel or kNone
+  std::vector<Slot> slots_;             // hash slot -> voxel (kNone: empty)
   std::uint32_t mask_ = 0;
   std::uint32_t head_ = kNone, tail_ = kNone;  // head = most recent
   std::uint32_t free_head_ = kNone;            // free list threaded through next_

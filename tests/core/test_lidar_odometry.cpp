@@ -61,7 +61,9 @@ TEST(LidarOdometry, RecoversConstantTwistInYard) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.02 * dist + 0.05);
   // The filter's velocity estimate approaches the true speed.
   EXPECT_NEAR(run.results.back().velocity_world.norm(), v, 0.1);
-  for (std::size_t k = 1; k < run.results.size(); ++k) EXPECT_FALSE(run.results[k].degenerate) << k;
+  // From the third scan on, nothing is weak. (The second scan registers against a one-sweep map: its
+  // weakest direction has ~15 point equivalents, as little as a corridor's axis, and is reported.)
+  for (std::size_t k = 2; k < run.results.size(); ++k) EXPECT_FALSE(run.results[k].degenerate) << k;
 }
 
 TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
@@ -109,9 +111,7 @@ TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.2);
 }
 
-// DISABLED: with degeneracy_min_info = 10 the corridor is not flagged (noisy map normals give the
-// corridor axis > 10 point equivalents); the threshold needs a scale-free criterion (README "What is left").
-TEST(LidarOdometry, DISABLED_CorridorIsReportedDegenerateAlongItsAxis) {
+TEST(LidarOdometry, CorridorIsReportedDegenerateAlongItsAxis) {
   test::Scene corridor;
   corridor.planes.push_back({Vec3::UnitZ(), 0.0});
   corridor.planes.push_back({-Vec3::UnitZ(), -3.0});
@@ -166,7 +166,9 @@ TEST(LidarOdometry, EmptyScanKeepsPrediction) {
   EXPECT_NEAR(r.T_world_lidar.translation().x(), 0.45, 0.02);
 }
 
-// DISABLED: the endpoint is 8.01 m against KISS-ICP's 7.61 m (5 %), open issue (README "What is left").
+// DISABLED: the endpoint is 7.99 m against KISS-ICP's 7.61 m (5 %). The difference builds up in the
+// reference's first 4 scans (0.67 m there against 0.97-1.00 m forward and backward here, README
+// "LiDAR GP-init"); from scan 4 to the end both agree within 1 %. Kept disabled, not loosened.
 TEST(LidarOdometryKitti, DISABLED_EndpointMatchesKissIcpReference) {
   GALIBR_REQUIRE_SHARED(test::kKittiVelodyne);
   GALIBR_REQUIRE_SHARED(test::kKittiReference);
@@ -186,6 +188,31 @@ TEST(LidarOdometryKitti, DISABLED_EndpointMatchesKissIcpReference) {
                                 << ref.back().translation().transpose();
   const double dyaw = rad2deg(Eigen::AngleAxisd(ref.back().linear().transpose() * last.linear()).angle());
   EXPECT_LT(dyaw, 0.3);
+}
+
+// The drive played backwards (scans in reverse order, times mirrored within each sweep) must give the
+// same path: start-up errors and time-direction biases do not cancel between the two runs, since
+// the forward run starts at ~2.5 m/s and the backward one at a standstill.
+TEST(LidarOdometryKitti, ForwardAndBackwardPlaybackAgree) {
+  GALIBR_REQUIRE_SHARED(test::kKittiVelodyne);
+  const auto files = test::kitti_scan_files();
+  ASSERT_GT(files.size(), 50u);
+  lidar::IeskfOdometry forward, backward;
+  Isometry3 T_first_last = Isometry3::Identity(), T_last_first = Isometry3::Identity();
+  for (std::size_t k = 0; k < files.size(); ++k)
+    T_first_last = forward.process(test::load_kitti_bin(files[k], static_cast<std::uint32_t>(k))).T_world_lidar;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    LidarScan scan = test::load_kitti_bin(files[files.size() - 1 - k], static_cast<std::uint32_t>(k));
+    for (auto& p : scan.points) p.time_s = 0.1f - p.time_s;
+    T_last_first = backward.process(scan).T_world_lidar;
+  }
+  const double length = T_first_last.translation().norm();
+  EXPECT_GT(length, 7.0);
+  const Isometry3 loop = T_first_last * T_last_first;  // identity when both runs agree
+  EXPECT_LT(loop.translation().norm(), 0.01 * length)
+      << "forward " << T_first_last.translation().transpose() << ", backward "
+      << T_last_first.inverse().translation().transpose();
+  EXPECT_LT(rad2deg(Eigen::AngleAxisd(loop.linear()).angle()), 0.3);
 }
 
 }  // namespace
