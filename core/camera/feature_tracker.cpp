@@ -50,43 +50,96 @@ const std::vector<Feature>& FeatureTracker::process(const cv::Mat& gray) {
   } else {
     features_.clear();
   }
-  if (static_cast<double>(features_.size()) < config_.redetect_fraction * config_.max_features)
-    detect(gray);
+  detect(gray);
   prev_pyramid_.swap(pyramid);
   return features_;
 }
 
-void FeatureTracker::detect(const cv::Mat& gray) {
-  const int need = config_.max_features - static_cast<int>(features_.size());
-  if (need <= 0) return;
-  const double min_dist = std::max(3.0, config_.min_distance_frac * gray.cols);
-  cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(255));
-  const int cells = config_.grid_cols * config_.grid_rows;
-  std::vector<int> count(cells, 0);
-  auto cell_of = [&](const cv::Point2f& p) {
-    const int cx = std::clamp(static_cast<int>(p.x * config_.grid_cols / gray.cols), 0, config_.grid_cols - 1);
-    const int cy = std::clamp(static_cast<int>(p.y * config_.grid_rows / gray.rows), 0, config_.grid_rows - 1);
-    return cy * config_.grid_cols + cx;
-  };
-  for (const auto& f : features_) {
-    cv::circle(mask, f.px, static_cast<int>(min_dist), cv::Scalar(0), -1);
-    ++count[cell_of(f.px)];
+bool FeatureTracker::isotropic_window(int x, int y) const {
+  if (config_.min_window_isotropy <= 0) return true;
+  const int h = config_.window_px / 2;
+  const int x0 = std::max(0, x - h), x1 = std::min(gx_.cols - 1, x + h);
+  const int y0 = std::max(0, y - h), y1 = std::min(gx_.rows - 1, y + h);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (int v = y0; v <= y1; ++v) {
+    const short* a = gx_.ptr<short>(v);
+    const short* b = gy_.ptr<short>(v);
+    for (int u = x0; u <= x1; ++u) {
+      const double dx = a[u], dy = b[u];
+      sxx += dx * dx;
+      sxy += dx * dy;
+      syy += dy * dy;
+    }
   }
-  std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(gray, corners, need * 4, config_.quality_level, min_dist, mask, 3);
-  const int cap = std::max(1, 2 * config_.max_features / cells);
+  const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+  if (tr <= 0) return false;
+  const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+  const double lmax = 0.5 * tr + disc, lmin = 0.5 * tr - disc;
+  return lmin >= config_.min_window_isotropy * lmax;
+}
+
+void FeatureTracker::detect(const cv::Mat& gray) {
+  const int budget_left = config_.max_features - static_cast<int>(features_.size());
+  if (budget_left <= 0) return;
+  const int gc = config_.grid_cols, gr = config_.grid_rows, cells = gc * gr;
+  share_.assign(cells, 1.0);
+  double wsum = 0;
+  for (int c = 0; c < cells; ++c) {
+    if (2 * (c / gc) >= gr) share_[c] = config_.lower_half_weight;
+    wsum += share_[c];
+  }
+  for (auto& s : share_) s *= config_.max_features / wsum;
+  auto cell_of = [&](float x, float y) {
+    const int cx = std::clamp(static_cast<int>(x * gc / gray.cols), 0, gc - 1);
+    const int cy = std::clamp(static_cast<int>(y * gr / gray.rows), 0, gr - 1);
+    return cy * gc + cx;
+  };
+  count_.assign(cells, 0);
+  for (const auto& f : features_) ++count_[cell_of(f.px.x, f.px.y)];
+  bool any = false;
+  for (int c = 0; c < cells && !any; ++c) any = count_[c] < config_.refill_fraction * share_[c];
+  if (!any) return;
+  // Minimum-eigenvalue map once for the frame, local maxima by a 3x3 dilation.
+  cv::cornerMinEigenVal(gray, eigen_, 3, 3);
+  cv::dilate(eigen_, dilated_, cv::Mat());
+  cv::Sobel(gray, gx_, CV_16S, 1, 0, 3);
+  cv::Sobel(gray, gy_, CV_16S, 0, 1, 3);
+  const int min_dist = static_cast<int>(std::max(3.0, config_.min_distance_frac * gray.cols));
+  // Spacing: a corner is refused within min_dist of a live track or of a corner taken before it.
+  occupied_.create(gray.size(), CV_8UC1);
+  occupied_.setTo(0);
+  for (const auto& f : features_) cv::circle(occupied_, f.px, min_dist, cv::Scalar(255), -1);
   int added = 0;
-  // First pass honours the per-cell cap (spread); the second fills what is left of the budget.
-  std::vector<bool> used(corners.size(), false);
-  for (int pass = 0; pass < 2 && added < need; ++pass) {
-    for (std::size_t i = 0; i < corners.size() && added < need; ++i) {
-      if (used[i]) continue;
-      const int c = cell_of(corners[i]);
-      if (pass == 0 && count[c] >= cap) continue;
-      used[i] = true;
-      ++count[c];
+  const int border = 4;
+  for (int c = 0; c < cells && added < budget_left; ++c) {
+    const int want = static_cast<int>(std::ceil(share_[c])) - count_[c];
+    if (count_[c] >= config_.refill_fraction * share_[c] || want <= 0) continue;
+    const int cx = c % gc, cy = c / gc;
+    const int x0 = std::max(border, cx * gray.cols / gc), x1 = std::min(gray.cols - border, (cx + 1) * gray.cols / gc);
+    const int y0 = std::max(border, cy * gray.rows / gr), y1 = std::min(gray.rows - border, (cy + 1) * gray.rows / gr);
+    float cell_max = 0;
+    for (int y = y0; y < y1; ++y) {
+      const float* e = eigen_.ptr<float>(y);
+      for (int x = x0; x < x1; ++x) cell_max = std::max(cell_max, e[x]);
+    }
+    if (cell_max < config_.min_eigen) continue;
+    const float thr = std::max(static_cast<float>(config_.quality_level) * cell_max, static_cast<float>(config_.min_eigen));
+    candidates_.clear();
+    for (int y = y0; y < y1; ++y) {
+      const float* e = eigen_.ptr<float>(y);
+      const float* d = dilated_.ptr<float>(y);
+      for (int x = x0; x < x1; ++x)
+        if (e[x] >= thr && e[x] == d[x]) candidates_.push_back(Candidate{e[x], x, y});
+    }
+    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    int got = 0;
+    for (const auto& k : candidates_) {
+      if (got >= want || added >= budget_left) break;
+      if (occupied_.at<unsigned char>(k.y, k.x) || !isotropic_window(k.x, k.y)) continue;
+      cv::circle(occupied_, cv::Point(k.x, k.y), min_dist, cv::Scalar(255), -1);
+      features_.push_back(Feature{next_id_++, cv::Point2f(static_cast<float>(k.x), static_cast<float>(k.y)), 0});
+      ++got;
       ++added;
-      features_.push_back(Feature{next_id_++, corners[i], 0});
     }
   }
 }

@@ -72,6 +72,7 @@ CameraGroundPlane fit_camera_ground(const std::vector<Vec3>& points, const Vec3&
     for (const auto& x : cand) {
       const double r = std::abs(p.n.dot(x) + p.d), b = band(x, c);
       if (r < b) score += 1.0 - (r / b) * (r / b);  // MSAC-like: prefers tight planes
+      else if (p.n.dot(x) + p.d < -c.below_band_factor * b) score -= c.below_penalty;  // seen through the ground
     }
     if (score > best_score) { best_score = score; best = p; }
   }

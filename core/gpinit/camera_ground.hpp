@@ -21,7 +21,9 @@ struct CameraGroundConfig {
   double inlier_per_m = 0.004;
   int iterations = 300;
   int min_inliers = 15;
-  double min_inlier_fraction = 0.3;   // of the candidates
+  double min_inlier_fraction = 0.15;  // of the candidates (cars, trucks, walls below the camera are candidates too)
+  double below_band_factor = 3.0;     // a candidate this many bands below a plane contradicts it ...
+  double below_penalty = 1.0;         // ... and costs this much score (the ground is the lowest surface)
   double max_tilt_deg = 45;           // normal vs camera -y
   double max_motion_angle_deg = 8;    // |90° - angle(motion, normal)|
   std::uint32_t seed = 1;

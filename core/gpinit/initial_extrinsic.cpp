@@ -60,6 +60,36 @@ bool local_plane(const GpKeyframe& kf, const std::vector<Vec3>& cam_pts_l, doubl
   return true;
 }
 
+// Least squares H x = g restricted to the well-observed eigen-directions of H (information >=
+// min_info); along the others x stays at the prior x0 = [0 0 0 1] (no lever arm, scale 1), which
+// is what "unobservable: zero with a large sigma" means. `cov` (optional) gets the covariance:
+// 1/lambda on observed directions, the prior's variance on the others. The scale is measured in
+// metres at `scale_length_m` (the camera height) so that one threshold in metres applies to all.
+Eigen::Vector4d solve_observable(const Eigen::Matrix4d& H_in, const Eigen::Vector4d& g_in, double min_info,
+                                 double scale_length_m, Eigen::Matrix4d* cov, const InitialExtrinsicConfig& cfg) {
+  const Eigen::Vector4d D(1, 1, 1, scale_length_m);
+  const Eigen::Matrix4d H = D.cwiseInverse().asDiagonal() * H_in * D.cwiseInverse().asDiagonal();
+  const Eigen::Vector4d g = D.cwiseInverse().asDiagonal() * g_in;
+  const Eigen::Vector4d x0(0, 0, 0, scale_length_m);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
+  const Eigen::Vector4d r0 = g - H * x0;
+  Eigen::Vector4d x = x0;
+  Eigen::Matrix4d C = Eigen::Matrix4d::Zero();
+  const double prior_s = cfg.scale_prior_sigma * scale_length_m;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector4d v = es.eigenvectors().col(i);
+    const double lambda = es.eigenvalues()(i);
+    if (lambda >= min_info) {
+      x += v * (v.dot(r0) / lambda);
+      C += v * v.transpose() / lambda;
+    } else {
+      C += v * v.transpose() * (v.head<3>().squaredNorm() * cfg.prior_sigma_m * cfg.prior_sigma_m + v(3) * v(3) * prior_s * prior_s);
+    }
+  }
+  if (cov) *cov = D.cwiseInverse().asDiagonal() * C * D.cwiseInverse().asDiagonal();
+  return D.cwiseInverse().asDiagonal() * x;
+}
+
 }  // namespace
 
 Isometry3 ground_pose(const Vec3& normal, double height, const Vec3& motion) {
@@ -129,14 +159,36 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   Mat3 R = Mat3::Identity();
   WahbaResult wr;
   Eigen::Matrix4d cov_x = Eigen::Matrix4d::Identity();
+  // A direction of [t_l_c, scale] is solved only when the data make it known to observed_sigma_m
+  // (after the keyframe-correlation inflation); the others keep the prior (t = 0, scale = 1).
+  const double min_info = cfg.keyframe_correlation / (cfg.observed_sigma_m * cfg.observed_sigma_m);
   Eigen::Matrix3d info_ground = Eigen::Matrix3d::Zero(), info_he = Eigen::Matrix3d::Zero();
   double sig_g = 0.02;
   int ground_rows = 0;
+  // LiDAR ground normal/offset where the camera sees the ground (lesson 4: the scan's own plane
+  // averages a wider area; road camber or terrain curvature tilts it against the camera's patch).
+  // First pass: the scan's plane; later passes: the local plane under the camera's ground points
+  // placed with the current estimate.
+  std::vector<Vec3> n_loc(n);
+  std::vector<double> d_loc(n);
+  for (int k = 0; k < n; ++k) { n_loc[k] = kfs[k].n_l; d_loc[k] = kfs[k].d_l; }
   for (int iter = 0; iter < cfg.iterations; ++iter) {
+    if (iter > 0 && cfg.local_normals) {
+      const Mat3 R_l_c = R.transpose();
+      for (int k = 0; k < n; ++k) {
+        n_loc[k] = kfs[k].n_l;
+        d_loc[k] = kfs[k].d_l;
+        if (!kfs[k].camera_plane_ok || kfs[k].camera_ground.empty()) continue;
+        std::vector<Vec3> pl;
+        pl.reserve(kfs[k].camera_ground.size());
+        for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
+        local_plane(kfs[k], pl, cfg.local_radius_m, cfg.min_local_points, &n_loc[k], &d_loc[k]);
+      }
+    }
     // --- rotation ---
     std::vector<DirectionPair> pairs;
     for (int k = 0; k < n; ++k)
-      if (out.plane_kept[k]) pairs.push_back(DirectionPair{kfs[k].n_l, kfs[k].n_c, sig_n});
+      if (out.plane_kept[k]) pairs.push_back(DirectionPair{n_loc[k], kfs[k].n_c, sig_n});
     for (const auto& mo : motions)
       if (mo.kept) {
         RelativeMotion m = mo.m;
@@ -171,7 +223,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     std::vector<double> rn, rv;
     for (int k = 0; k < n; ++k)
       if (kfs[k].camera_plane_ok && kfs[k].lidar_plane_ok && iter > 0)
-        rn.push_back(angle(R * kfs[k].n_l, kfs[k].n_c));
+        rn.push_back(angle(R * n_loc[k], kfs[k].n_c));
     for (const auto& mo : motions) {
       RelativeMotion m = mo.m;
       m.p_c *= scale;
@@ -180,15 +232,15 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     if (iter > 0) {
       std::vector<double> kept_rn;
       for (int k = 0; k < n; ++k)
-        if (out.plane_kept[k]) kept_rn.push_back(angle(R * kfs[k].n_l, kfs[k].n_c));
+        if (out.plane_kept[k]) kept_rn.push_back(angle(R * n_loc[k], kfs[k].n_c));
       const double s = std::max(1.4826 * median_of(kept_rn), 0.1 * cfg.reject_floor_rad);
       const double thr = std::max(cfg.reject_sigmas * s, cfg.reject_floor_rad);
       for (int k = 0; k < n; ++k)
-        if (out.plane_kept[k] && angle(R * kfs[k].n_l, kfs[k].n_c) > thr) out.plane_kept[k] = false;
+        if (out.plane_kept[k] && angle(R * n_loc[k], kfs[k].n_c) > thr) out.plane_kept[k] = false;
       double s2 = 0;
       int c = 0;
       for (int k = 0; k < n; ++k)
-        if (out.plane_kept[k]) { s2 += std::pow(angle(R * kfs[k].n_l, kfs[k].n_c), 2); ++c; }
+        if (out.plane_kept[k]) { s2 += std::pow(angle(R * n_loc[k], kfs[k].n_c), 2); ++c; }
       if (c > 1) sig_n = std::max(std::sqrt(s2 / (c - 1)), 1e-4);
     }
     {
@@ -244,6 +296,12 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       lever_arm_rows(mo.m, R, &A, &b);
       for (int i = 0; i < 3; ++i) rows.push_back(Row{A.row(i).transpose(), b(i), mo.sigma_m, false});
     }
+    // Length at which the scale acts: the camera's mean height (the ground rows' lever on it).
+    double scale_length = 0;
+    int nh = 0;
+    for (int k = 0; k < n; ++k)
+      if (out.plane_kept[k]) { scale_length += kfs[k].d_c; ++nh; }
+    scale_length = nh ? std::max(0.3, scale_length / nh) : 1.0;
     // IRLS with Huber on the standardised residuals; the ground sigma is re-estimated.
     Eigen::Vector4d x;
     x << t_l_c, scale;
@@ -257,10 +315,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
         H += w * r.a * r.a.transpose();
         g += w * r.a * r.b;
       }
-      for (int i = 0; i < 3; ++i) H(i, i) += 1.0 / (cfg.prior_sigma_m * cfg.prior_sigma_m);
-      H(3, 3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
-      g(3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
-      x = H.ldlt().solve(g);
+      x = solve_observable(H, g, min_info, scale_length, nullptr, cfg);
       std::vector<double> eg;
       for (const auto& r : rows)
         if (r.ground) eg.push_back(std::abs(r.a.dot(x) - r.b));
@@ -285,9 +340,9 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       const double s = r.ground ? sig_g : r.sigma * std::sqrt(mscale);
       Hs += r.a * r.a.transpose() / (s * s);
     }
-    for (int i = 0; i < 3; ++i) Hs(i, i) += 1.0 / (cfg.prior_sigma_m * cfg.prior_sigma_m);
-    Hs(3, 3) += 1.0 / (cfg.scale_prior_sigma * cfg.scale_prior_sigma);
-    cov_x = Hs.inverse() * cfg.keyframe_correlation;
+    Eigen::Matrix4d cov_unit;
+    solve_observable(Hs, Eigen::Vector4d::Zero(), min_info, scale_length, &cov_unit, cfg);
+    cov_x = cov_unit * cfg.keyframe_correlation;
   }
   out.planes_used = count_planes();
   out.planes_rejected = static_cast<int>(std::count_if(kfs.begin(), kfs.end(), [](const GpKeyframe& k) {

@@ -8,7 +8,8 @@
 //     (a) the camera's own ground points compared with the LiDAR ground where the camera sees
 //     it (one row per keyframe: the local LiDAR plane under the camera's ground points),
 //     (b) hand-eye rows on every motion (informative along the lever arm only when turning),
-//     (c) a weak zero prior, so unobservable axes come out 0 with a large sigma;
+//     (c) no prior in the solve: the eigen-directions the rows do not observe (sigma above
+//     observed_sigma_m) keep t = 0 / scale = 1 and get the prior's sigma;
 //   - sigma from the residual scatter, inflated for the correlation between keyframes.
 // The paper's two-pose form is kept as ground_pose() / combine_ground_poses().
 #include "core/pipeline/calibration_result.hpp"
@@ -38,6 +39,8 @@ struct GpKeyframe {
   Vec3 n_c = -Vec3::UnitY();
   double d_c = 0;
   std::vector<Vec3> camera_ground;  // inliers of the camera plane, camera frame, metric
+  int camera_candidates = 0;        // ground candidates of the camera plane fit
+  std::string camera_plane_why;     // why the camera plane was rejected (empty when ok)
 };
 
 struct InitialExtrinsicConfig {
@@ -50,10 +53,12 @@ struct InitialExtrinsicConfig {
   double reject_sigmas = 3.0;            // later passes: residual > max(k·sigma, floor) is out
   double reject_floor_rad = 0.01;
   double local_radius_m = 1.0;           // LiDAR ground near the camera's ground points
+  bool local_normals = true;             // rotation from the LiDAR normal of that local ground too
   int min_local_points = 10;
   double step_sigma_m = 0.01;            // hand-eye rows: sigma = step_sigma + step_sigma_rel·|p_l|
   double step_sigma_rel = 0.02;
-  double prior_sigma_m = 2.0;            // zero prior on the lever arm
+  double prior_sigma_m = 0.5;            // zero prior on the lever arm: the variance reported along the
+                                         // directions the data leave unobserved (camera within ~1 m, 2 sigma)
   double scale_prior_sigma = 0.2;        // prior on the camera scale correction (1)
   double keyframe_correlation = 3.0;     // a point is seen by several keyframes: inflate variances
   double observed_sigma_m = 0.1;         // an axis with a larger sigma is reported as source "none"

@@ -118,6 +118,7 @@ struct Calibrator::Impl {
     lidar_travel = lidar_rotation = 0;
     have_gp = false;
     gp = {};
+    gp_keyframes.clear();
     done = false;
   }
 
@@ -338,6 +339,8 @@ struct Calibrator::Impl {
       g.n_c = plane.normal;
       g.d_c = plane.d;
       g.camera_ground = plane.inlier_points;
+      g.camera_candidates = plane.candidates;
+      g.camera_plane_why = plane.why;
       gpinit::GroundSample gs;
       gs.stamp_ns = g.stamp_ns;
       gs.R_world_sensor = g.T_world_camera.linear();
@@ -355,6 +358,7 @@ struct Calibrator::Impl {
     return out;
   }
   bool camera_window_held = false;
+  std::vector<gpinit::GpKeyframe> gp_keyframes;
 
   // Reason when GP-init cannot run or fails, from what the data showed.
   void explain_failure(ReasonCode fallback_code, const std::string& fallback) {
@@ -379,7 +383,8 @@ struct Calibrator::Impl {
 
   void run_gpinit() {
     ready_at_last_run = static_cast<int>(ready.size());
-    const auto kfs = build_gp_keyframes();
+    gp_keyframes = build_gp_keyframes();
+    const auto& kfs = gp_keyframes;
     int planes = 0;
     for (const auto& k : kfs) planes += k.camera_plane_ok ? 1 : 0;
     result.camera_frames_used = static_cast<int>(kfs.size());
@@ -512,18 +517,16 @@ Calibrator::Calibrator(const CalibratorConfig& config, const CameraIntrinsics& i
     : impl_(std::make_unique<Impl>(config, intrinsics)) {}
 Calibrator::~Calibrator() = default;
 
-void Calibrator::add_scan(const LidarScan& scan) {
-  if (impl_->done) return;
-  impl_->touch();
-  const gpinit::LidarFrameResult& r = impl_->lidar->process(scan);
+LidarGroundSample make_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,
+                                    const CalibratorPipelineConfig& config) {
   LidarGroundSample s;
   s.stamp_ns = r.odometry.stamp_ns;
   s.T_world_lidar = r.odometry.T_world_lidar;
   s.plane_ok = r.plane.valid;
   s.normal = r.plane.normal;
   s.d = r.plane.d;
-  const auto& pts = impl_->lidar->points();
-  const auto& labels = impl_->lidar->labels();
+  const auto& pts = frontend.points();
+  const auto& labels = frontend.labels();
   std::vector<Eigen::Vector3f> ground, non_ground;
   if (labels.size() == pts.size()) {
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -531,10 +534,17 @@ void Calibrator::add_scan(const LidarScan& scan) {
       else if (labels[i] == lidar::PointLabel::kNonGround) non_ground.push_back(pts[i]);
     }
   }
-  subsample_into(ground, static_cast<std::size_t>(impl_->cfg.pipeline.lidar_ground_points), &s.ground);
-  subsample_into(non_ground, static_cast<std::size_t>(impl_->cfg.pipeline.refine_points_per_scan), &s.non_ground);
+  subsample_into(ground, static_cast<std::size_t>(config.lidar_ground_points), &s.ground);
+  subsample_into(non_ground, static_cast<std::size_t>(config.refine_points_per_scan), &s.non_ground);
+  return s;
+}
+
+void Calibrator::add_scan(const LidarScan& scan) {
+  if (impl_->done) return;
+  impl_->touch();
+  const gpinit::LidarFrameResult& r = impl_->lidar->process(scan);
   impl_->prog.lidar_window_fill = r.window.valid_samples;
-  impl_->add_sample(std::move(s));
+  impl_->add_sample(make_lidar_sample(*impl_->lidar, r, impl_->cfg.pipeline));
 }
 
 void Calibrator::add_lidar_sample(const LidarGroundSample& sample) {
@@ -562,5 +572,6 @@ CalibratorState Calibrator::state() const { return impl_->state; }
 CalibratorProgress Calibrator::progress() const { return impl_->prog; }
 const CalibrationResult& Calibrator::result() const { return impl_->result; }
 std::vector<CameraTrajectoryPose> Calibrator::camera_trajectory() const { return impl_->trajectory(); }
+const std::vector<gpinit::GpKeyframe>& Calibrator::gp_keyframes() const { return impl_->gp_keyframes; }
 
 }  // namespace galibr

@@ -34,6 +34,17 @@ struct LidarGroundSample {
   std::vector<Eigen::Vector3f> non_ground;   // non-ground points (subsampled), for refinement
 };
 
+namespace gpinit {
+class LidarFrontend;
+struct LidarFrameResult;
+}  // namespace gpinit
+
+// What add_scan() keeps of one LiDAR front-end result (ground and non-ground points subsampled to
+// the pipeline's caps). Public so that a caller running the front end itself (e.g. a test caching
+// its outputs) produces exactly the samples add_scan() would.
+LidarGroundSample make_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,
+                                    const CalibratorPipelineConfig& config);
+
 enum class CalibratorState {
   kIdle,                 // nothing received yet
   kCollecting,           // data arriving, windows not yet holding
@@ -85,6 +96,8 @@ class Calibrator {
   // Metric camera trajectory of the keyframes seen so far (SfM scaled by the LiDAR odometry over the
   // same intervals; SfM segments chained by the LiDAR motion through the current extrinsic).
   std::vector<CameraTrajectoryPose> camera_trajectory() const;
+  // The keyframes the last GP-init run used (metric camera side, LiDAR side), for diagnostics and tests.
+  const std::vector<gpinit::GpKeyframe>& gp_keyframes() const;
 
  private:
   struct Impl;

@@ -30,9 +30,7 @@ const Isometry3 kRig = rig_T_camera_lidar(1.5, -2.0, 1.0, Vec3(0.25, 0.06, -0.3)
 
 }  // namespace
 
-// DISABLED: fails on main (GP-init camera-y (height) error 17.7 cm against the 3 cm bound on this
-// rendered straight drive); open defect noted on issue 4, the test keeps its assertions.
-TEST(CalibratorSynthetic, DISABLED_StraightDriveGivesGroundBasedInit) {
+TEST(CalibratorSynthetic, StraightDriveGivesGroundBasedInit) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
   drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
@@ -42,7 +40,7 @@ TEST(CalibratorSynthetic, DISABLED_StraightDriveGivesGroundBasedInit) {
   const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kRig);
   EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 1.0) << e.rpy.transpose();
   EXPECT_LT(std::abs(e.translation.y()), 0.03) << e.translation.transpose();  // camera y = height axis
-  EXPECT_EQ(r.translation_source[1], "ground");
+  EXPECT_EQ(r.translation_source[1], "ground") << "sigma y " << r.sigma[1] << ", error " << e.translation.transpose();
   // Straight motion: the horizontal lever arm is not observable, so GP-init alone is not converged.
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
   EXPECT_EQ(r.reason_code, ReasonCode::kHighUncertainty);
