@@ -13,6 +13,7 @@ FeatureTracker::FeatureTracker(const FeatureTrackerConfig& config) : config_(con
 void FeatureTracker::reset() {
   prev_pyramid_.clear();
   features_.clear();
+  share_.clear();
 }
 
 const std::vector<Feature>& FeatureTracker::process(const cv::Mat& gray) {
@@ -26,7 +27,7 @@ const std::vector<Feature>& FeatureTracker::process(const cv::Mat& gray) {
     for (const auto& f : features_) prev.push_back(f.px);
     std::vector<unsigned char> st, st_back;
     std::vector<float> err;
-    const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
+    const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.lk_iterations, 0.03);
     cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, prev, next, st, err, win,
                              config_.pyramid_levels, term);
     back = prev;
@@ -55,6 +56,7 @@ const std::vector<Feature>& FeatureTracker::process(const cv::Mat& gray) {
   return features_;
 }
 
+// Gradients of the current detection ROI: gx_, gy_ (ROI-local; (x, y) are ROI coordinates).
 bool FeatureTracker::isotropic_window(int x, int y) const {
   if (config_.min_window_isotropy <= 0) return true;
   const int h = config_.window_px / 2;
@@ -82,13 +84,16 @@ void FeatureTracker::detect(const cv::Mat& gray) {
   const int budget_left = config_.max_features - static_cast<int>(features_.size());
   if (budget_left <= 0) return;
   const int gc = config_.grid_cols, gr = config_.grid_rows, cells = gc * gr;
-  share_.assign(cells, 1.0);
-  double wsum = 0;
-  for (int c = 0; c < cells; ++c) {
-    if (2 * (c / gc) >= gr) share_[c] = config_.lower_half_weight;
-    wsum += share_[c];
+  if (static_cast<int>(share_.size()) != cells) {
+    share_.assign(cells, 1.0);
+    double wsum = 0;
+    for (int c = 0; c < cells; ++c) {
+      if (2 * (c / gc) >= gr) share_[c] = config_.lower_half_weight;
+      wsum += share_[c];
+    }
+    for (auto& s : share_) s *= config_.max_features / wsum;
+    barren_.assign(cells, 0);
   }
-  for (auto& s : share_) s *= config_.max_features / wsum;
   auto cell_of = [&](float x, float y) {
     const int cx = std::clamp(static_cast<int>(x * gc / gray.cols), 0, gc - 1);
     const int cy = std::clamp(static_cast<int>(y * gr / gray.rows), 0, gr - 1);
@@ -96,46 +101,59 @@ void FeatureTracker::detect(const cv::Mat& gray) {
   };
   count_.assign(cells, 0);
   for (const auto& f : features_) ++count_[cell_of(f.px.x, f.px.y)];
+  auto starving = [&](int c) { return count_[c] < config_.refill_fraction * share_[c] && barren_[c] == 0; };
   bool any = false;
-  for (int c = 0; c < cells && !any; ++c) any = count_[c] < config_.refill_fraction * share_[c];
+  for (int c = 0; c < cells; ++c) {
+    if (barren_[c] > 0) --barren_[c];
+    any = any || starving(c);
+  }
   if (!any) return;
-  // Minimum-eigenvalue map once for the frame, local maxima by a 3x3 dilation.
-  cv::cornerMinEigenVal(gray, eigen_, 3, 3);
-  cv::dilate(eigen_, dilated_, cv::Mat());
-  cv::Sobel(gray, gx_, CV_16S, 1, 0, 3);
-  cv::Sobel(gray, gy_, CV_16S, 0, 1, 3);
   const int min_dist = static_cast<int>(std::max(3.0, config_.min_distance_frac * gray.cols));
   // Spacing: a corner is refused within min_dist of a live track or of a corner taken before it.
   occupied_.create(gray.size(), CV_8UC1);
   occupied_.setTo(0);
   for (const auto& f : features_) cv::circle(occupied_, f.px, min_dist, cv::Scalar(255), -1);
   int added = 0;
-  const int border = 4;
+  const int border = 4, margin = config_.window_px / 2 + 2;
   for (int c = 0; c < cells && added < budget_left; ++c) {
     const int want = static_cast<int>(std::ceil(share_[c])) - count_[c];
-    if (count_[c] >= config_.refill_fraction * share_[c] || want <= 0) continue;
+    if (!starving(c) || want <= 0) continue;
     const int cx = c % gc, cy = c / gc;
     const int x0 = std::max(border, cx * gray.cols / gc), x1 = std::min(gray.cols - border, (cx + 1) * gray.cols / gc);
     const int y0 = std::max(border, cy * gray.rows / gr), y1 = std::min(gray.rows - border, (cy + 1) * gray.rows / gr);
+    if (x1 <= x0 || y1 <= y0) continue;
+    // The cell with a margin (eigenvalues, maxima and the LK-window gradients need neighbours).
+    const cv::Rect roi(cv::Point(std::max(0, x0 - margin), std::max(0, y0 - margin)),
+                       cv::Point(std::min(gray.cols, x1 + margin), std::min(gray.rows, y1 + margin)));
+    const cv::Mat g = gray(roi);
+    cv::cornerMinEigenVal(g, eigen_, 3, 3);
+    cv::dilate(eigen_, dilated_, cv::Mat());
     float cell_max = 0;
     for (int y = y0; y < y1; ++y) {
-      const float* e = eigen_.ptr<float>(y);
-      for (int x = x0; x < x1; ++x) cell_max = std::max(cell_max, e[x]);
+      const float* e = eigen_.ptr<float>(y - roi.y);
+      for (int x = x0; x < x1; ++x) cell_max = std::max(cell_max, e[x - roi.x]);
     }
-    if (cell_max < config_.min_eigen) continue;
+    if (cell_max < config_.min_eigen) {
+      barren_[c] = config_.barren_recheck_frames;  // nothing trackable here: look again later
+      continue;
+    }
+    if (config_.min_window_isotropy > 0) {
+      cv::Sobel(g, gx_, CV_16S, 1, 0, 3);
+      cv::Sobel(g, gy_, CV_16S, 0, 1, 3);
+    }
     const float thr = std::max(static_cast<float>(config_.quality_level) * cell_max, static_cast<float>(config_.min_eigen));
     candidates_.clear();
     for (int y = y0; y < y1; ++y) {
-      const float* e = eigen_.ptr<float>(y);
-      const float* d = dilated_.ptr<float>(y);
+      const float* e = eigen_.ptr<float>(y - roi.y);
+      const float* d = dilated_.ptr<float>(y - roi.y);
       for (int x = x0; x < x1; ++x)
-        if (e[x] >= thr && e[x] == d[x]) candidates_.push_back(Candidate{e[x], x, y});
+        if (e[x - roi.x] >= thr && e[x - roi.x] == d[x - roi.x]) candidates_.push_back(Candidate{e[x - roi.x], x, y});
     }
     std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
     int got = 0;
     for (const auto& k : candidates_) {
       if (got >= want || added >= budget_left) break;
-      if (occupied_.at<unsigned char>(k.y, k.x) || !isotropic_window(k.x, k.y)) continue;
+      if (occupied_.at<unsigned char>(k.y, k.x) || !isotropic_window(k.x - roi.x, k.y - roi.y)) continue;
       cv::circle(occupied_, cv::Point(k.x, k.y), min_dist, cv::Scalar(255), -1);
       features_.push_back(Feature{next_id_++, cv::Point2f(static_cast<float>(k.x), static_cast<float>(k.y)), 0});
       ++got;

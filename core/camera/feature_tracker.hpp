@@ -25,10 +25,12 @@ struct FeatureTrackerConfig {
                                      // a corner of fine texture beside a strong edge (lane marking)
                                      // is tracked as the edge and slides along it - refused
   double min_distance_frac = 0.012;  // minimum corner spacing as a fraction of image width
-  int window_px = 21;                // LK window
+  int window_px = 21;                // LK window (the LK cost grows with its area)
   int pyramid_levels = 3;
+  int lk_iterations = 10;            // per pyramid level (converges in a few at sub-pixel eps)
   double max_fb_error_px = 1.0;      // forward-backward consistency
   double refill_fraction = 0.6;      // refill a cell when its live tracks < fraction * share
+  int barren_recheck_frames = 10;    // a cell with nothing above min_eigen is looked at again after this
 };
 
 struct Feature {
@@ -53,6 +55,7 @@ class FeatureTracker {
   bool isotropic_window(int x, int y) const;
   std::vector<int> count_;
   std::vector<double> share_;
+  std::vector<int> barren_;
   struct Candidate {
     float score;
     int x, y;
