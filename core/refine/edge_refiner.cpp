@@ -10,9 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#ifdef GALIBR_REFINE_DEBUG
-#include <cstdio>
-#endif
 
 namespace galibr::refine {
 
@@ -158,12 +155,15 @@ bool residual(const CameraIntrinsics& K, const Isometry3& T, const Eigen::Vector
   return true;
 }
 
-double huber_weight(double r, double k) {
+// Robust kernel: Huber (convex) or Cauchy (redescending: far, wrong associations lose their pull).
+double kernel_weight(double r, double k, bool cauchy) {
   const double a = std::abs(r);
+  if (cauchy) return 1.0 / (1.0 + (r / k) * (r / k));
   return a <= k ? 1.0 : k / a;
 }
-double huber_cost(double r, double k) {
+double kernel_cost(double r, double k, bool cauchy) {
   const double a = std::abs(r);
+  if (cauchy) return 0.5 * k * k * std::log1p((r / k) * (r / k));
   return a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
 }
 
@@ -230,11 +230,11 @@ Linearisation linearise(const Problem& P, const Isometry3& T, const LevelState& 
     if (!residual(*P.K, T, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g, &r,
                   jacobian ? &J : nullptr))
       continue;
-    L.cost += huber_cost(r, k);
+    L.cost += kernel_cost(r, k, P.config->cauchy);
     L.n += 1;
     L.sum_r2 += r * r;
     if (jacobian) {
-      const double w = huber_weight(r, k);
+      const double w = kernel_weight(r, k, P.config->cauchy);
       L.H.noalias() += w * J.transpose() * J;
       L.g.noalias() += w * J.transpose() * r;
     }
@@ -248,6 +248,7 @@ struct SolveOutcome {
   double final_radius = 0;
   int iterations = 0;
   int levels = 0;
+  std::vector<LevelStats> level_stats;
 };
 
 SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
@@ -270,7 +271,15 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
         const double floor_t = 1e-6 * std::max(1e-12, L.H.topLeftCorner<3, 3>().diagonal().maxCoeff());
         const double floor_r = 1e-6 * std::max(1e-12, L.H.bottomRightCorner<3, 3>().diagonal().maxCoeff());
         for (int d = 0; d < 6; ++d) A(d, d) += lambda * std::max(L.H(d, d), d < 3 ? floor_t : floor_r) + (d < 3 ? floor_t : floor_r);
-        delta = A.ldlt().solve(-L.g);
+        if (radius > c.rotation_only_above_px) {
+          // Coarse levels: rotation only. At GP-init-sized errors the rotation dominates the pixel
+          // offsets; letting the weakly observed translation follow wrong coarse associations
+          // drags it into a false minimum.
+          delta.setZero();
+          delta.tail<3>() = A.bottomRightCorner<3, 3>().ldlt().solve(-L.g.tail<3>());
+        } else {
+          delta = A.ldlt().solve(-L.g);
+        }
         if (!delta.allFinite()) { lambda *= 10; continue; }
         // Trust region: a step never moves more than 10 cm / 1 degree.
         const double scale = std::max({1.0, delta.head<3>().norm() / 0.1, delta.tail<3>().norm() / geometry::deg2rad(1.0)});
@@ -289,12 +298,15 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
       if (!accepted || (delta.head<3>().norm() < 1e-5 && delta.tail<3>().norm() < 1e-6)) break;
     }
     associate_all(P, T, radius, st);
-#ifdef GALIBR_REFINE_DEBUG
-    { const Linearisation Ld = linearise(P, T, st, k, false);
-      std::vector<double> rs; for (const Match& m : st.matches) { double r; const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])].segs[static_cast<std::size_t>(m.seg)]; if (residual(*P.K, T, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g, &r, nullptr)) rs.push_back(r); }
-      std::sort(rs.begin(), rs.end()); if (!rs.empty()) std::fprintf(stderr, "  pct 5 25 50 75 95: %.2f %.2f %.2f %.2f %.2f\n", rs[rs.size()/20], rs[rs.size()/4], rs[rs.size()/2], rs[3*rs.size()/4], rs[19*rs.size()/20]);
-      std::fprintf(stderr, "level r=%.0f samples=%d matches=%zu rms=%.3f t=(%.4f %.4f %.4f)\n", radius, st.edge_points, st.matches.size(), std::sqrt(Ld.sum_r2 / std::max(1, Ld.n)), T.translation().x(), T.translation().y(), T.translation().z()); }
-#endif
+    {
+      const Linearisation Ld = linearise(P, T, st, k, false);
+      LevelStats ls;
+      ls.radius_px = radius;
+      ls.edge_points = st.edge_points;
+      ls.matches = static_cast<int>(st.matches.size());
+      ls.rms_px = Ld.n > 0 ? std::sqrt(Ld.sum_r2 / Ld.n) : -1;
+      out.level_stats.push_back(ls);
+    }
     out.final_state = std::move(st);
     out.final_radius = radius;
     ++out.levels;
@@ -331,7 +343,7 @@ Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
     if (!residual(*P.K, s.T, s.final_state.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g,
                   &r, &J))
       continue;
-    const double w = huber_weight(r, k);
+    const double w = kernel_weight(r, k, c.cauchy);
     H.noalias() += w * J.transpose() * J;
     sum_w_r2 += w * r * r;
     sum_r2 += r * r;
@@ -434,6 +446,7 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   res.keyframes_used = static_cast<int>(keyframes.size());
   res.levels_run = full.levels;
   res.iterations = full.iterations;
+  res.level_stats = full.level_stats;
 
   QualityFigures& f = res.figures;
   f.edge_points = full.final_state.edge_points;

@@ -43,10 +43,20 @@ struct RefineConfig {
   double segment_end_margin_px = 3;  // a point may project this far beyond a segment end
   double huber_fraction = 0.25;      // Huber threshold = max(huber_min_px, fraction * radius)
   double huber_min_px = 1.0;
+  bool cauchy = true;                // Cauchy kernel (redescending) instead of Huber, same scale
+  double rotation_only_above_px = 20;  // levels with a larger radius solve for the rotation only
   int iterations_per_level = 10;
   int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
   int min_keyframes = 2;
+};
+
+// What one coarse-to-fine level ended with (diagnostics).
+struct LevelStats {
+  double radius_px = 0;
+  int edge_points = 0;  // occlusion edge points extracted with the level's start estimate
+  int matches = 0;      // associated at the end of the level
+  double rms_px = -1;   // RMS point-to-line distance of the matches
 };
 
 struct RefineResult {
@@ -66,6 +76,7 @@ struct RefineResult {
   int keyframes_used = 0;
   int levels_run = 0;
   int iterations = 0;
+  std::vector<LevelStats> level_stats;  // full problem, one per level run
   Isometry3 T_half_a = Isometry3::Identity();  // subset check results (when run)
   Isometry3 T_half_b = Isometry3::Identity();
   std::map<std::string, double> quality;  // flat figures for CalibrationResult::quality

@@ -11,13 +11,45 @@ constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, 
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
 }  // namespace
 
+int OcclusionEdgeExtractor::choose_cell(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
+                                        const Isometry3& T) {
+  const OcclusionEdgeConfig& c = config_;
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  const float zmin = static_cast<float>(c.min_depth_m), zmax = static_cast<float>(c.max_depth_m);
+  auto area = [&](int C) {
+    const int w = (K.width + C - 1) / C, h = (K.height + C - 1) / C;
+    occupancy_.assign(static_cast<std::size_t>(w) * h, 0);
+    long cells = 0;
+    for (const auto& p : pts) {
+      const Eigen::Vector3f q = R * p + t;
+      if (!(q.z() >= zmin && q.z() <= zmax)) continue;
+      const float u = static_cast<float>(K.fx) * q.x() / q.z() + static_cast<float>(K.cx);
+      const float v = static_cast<float>(K.fy) * q.y() / q.z() + static_cast<float>(K.cy);
+      if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) continue;
+      unsigned char& o = occupancy_[static_cast<std::size_t>(static_cast<int>(v) / C) * w + static_cast<int>(u) / C];
+      if (!o) { o = 1; ++cells; }
+    }
+    return static_cast<double>(cells) * C * C;
+  };
+  const int max_cell = std::max(1, c.max_cell_px);
+  double a = area(1);
+  for (int C = 1; C < max_cell; ++C) {
+    const double a2 = area(2 * C);
+    if (a >= c.dense_area_ratio * a2) return C;
+    a = area(C + 1);
+  }
+  return max_cell;
+}
+
 void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
                                      const Isometry3& T, std::vector<OcclusionEdgePoint>& out,
                                      const std::vector<Eigen::Vector3f>* background) {
   out.clear();
   const OcclusionEdgeConfig& c = config_;
-  const int cell = std::max(1, c.cell_px);
   if (K.width <= 0 || K.height <= 0 || pts.empty()) return;
+  cell_ = c.cell_px > 0 ? c.cell_px : choose_cell(K, pts, T);
+  const int cell = cell_;
   gw_ = (K.width + cell - 1) / cell;
   gh_ = (K.height + cell - 1) / cell;
   const std::size_t n = static_cast<std::size_t>(gw_) * gh_;
@@ -58,7 +90,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
 
   // Silhouette cells: a foreground point with a much farther (or no) neighbour in the camera view.
   const int border = std::max(0, c.border_cells);
-  const int reach = std::max(1, c.search_cells);
+  const int reach = std::max(2, static_cast<int>(std::ceil(c.search_px / cell)));
   const float ratio = static_cast<float>(c.jump_ratio), jmin = static_cast<float>(c.jump_min_m);
   for (int gy = border; gy < gh_ - border; ++gy) {
     for (int gx = border; gx < gw_ - border; ++gx) {
@@ -73,15 +105,23 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
       Eigen::Vector2f nsum = Eigen::Vector2f::Zero();
       int count = 0;
       for (const auto& dir : kDirs) {
-        bool background_found = false, decided = false;
+        // Walk `reach` cells: the direction is background when no cell at this point's depth (or
+        // nearer) comes back within reach. A farther point seen through a gap between the sparse
+        // samples of this surface (see-through) is followed by the surface again and is no edge.
+        bool background_found = false, decided = false, seen_far = false;
         for (int s = 1; s <= reach; ++s) {
           const int x = gx + dir[0] * s, y = gy + dir[1] * s;
-          if (x < 0 || y < 0 || x >= gw_ || y >= gh_) { decided = true; break; }  // unknown
+          if (x < 0 || y < 0 || x >= gw_ || y >= gh_) { decided = true; background_found = false; break; }
           const float dn = depth_[static_cast<std::size_t>(y) * gw_ + x];
           if (dn == kEmpty) continue;
-          background_found = dn > d + jump;
-          decided = true;
+          if (dn > d + jump) { seen_far = true; continue; }
+          decided = true;  // this surface (or a nearer one) again: no silhouette this way
+          background_found = false;
           break;
+        }
+        if (!decided && seen_far) {
+          background_found = true;
+          decided = true;
         }
         if (!decided) {
           // Nothing within reach. Upward (downward) emptiness at the top (bottom) of the LiDAR's
@@ -159,7 +199,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
       const Eigen::Vector3f& p = pts[static_cast<std::size_t>(index_[k])];
       Eigen::Vector3f q = R * p + t;
       e.depth = q.z();
-      if (c.correct_sampling_bias) {
+      if (c.correct_sampling_bias && cell <= c.max_bias_cell_px) {
         // Walk inward (against the normal, snapped to the 8-neighbourhood) and count foreground cells.
         const int sx = std::abs(nrm.x()) > 0.38f ? (nrm.x() > 0 ? -1 : 1) : 0;
         const int sy = std::abs(nrm.y()) > 0.38f ? (nrm.y() > 0 ? -1 : 1) : 0;

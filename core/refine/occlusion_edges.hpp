@@ -12,10 +12,17 @@
 namespace galibr::refine {
 
 struct OcclusionEdgeConfig {
-  int cell_px = 1;               // depth image cell size (pixels per cell side)
+  // Depth image cell size (pixels per cell side). 0 = chosen per call from the data: the smallest
+  // size at which the projected non-ground points cover their surfaces densely (the occupied area
+  // stops growing when the cells are made larger), so that a walk between the sparse LiDAR samples
+  // of one surface does not find "emptiness" there. The LiDAR's angular spacing is about constant in
+  // pixels over the image, so one size per image fits all depths.
+  int cell_px = 0;
+  int max_cell_px = 12;          // upper bound of the automatic size
+  double dense_area_ratio = 0.8; // auto: area(C) >= ratio * area(2C) means C is dense enough
   double min_depth_m = 1.0;      // camera-frame depth range kept
   double max_depth_m = 60.0;
-  int search_cells = 10;         // how far (cells) along each of 8 directions to look for a neighbour
+  double search_px = 12;         // how far (pixels) along each of 8 directions to look for a neighbour
   double jump_ratio = 0.10;      // background farther than depth*(1+ratio) + jump_min_m ...
   double jump_min_m = 0.5;       // ... counts as an occlusion jump
   bool empty_is_background = true;  // no return within search_cells counts as background (sky, far)
@@ -27,8 +34,12 @@ struct OcclusionEdgeConfig {
   double fov_margin_rad = 0.02;
   // The outermost sampled point lies on average half a sample spacing inside the true silhouette.
   // The spacing along the normal is measured in the depth image (fraction of occupied cells on an
-  // inward walk) and the edge point moved outward by half of it (capped).
+  // inward walk) and the edge point moved outward by half of it (capped). The walk resolves the
+  // spacing only when the cells are finer than it: with cells above `max_bias_cell_px` (sparse
+  // clouds, automatic size) no correction is applied — there it over-corrected (objects grew, the
+  // camera-z translation followed; measured on KITTI and simulated car_urban, README "Edge refinement").
   bool correct_sampling_bias = true;
+  int max_bias_cell_px = 2;
   double max_bias_correction_px = 4.0;
 };
 
@@ -53,10 +64,13 @@ class OcclusionEdgeExtractor {
                const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out,
                const std::vector<Eigen::Vector3f>* background_lidar = nullptr);
   const OcclusionEdgeConfig& config() const { return config_; }
+  int last_cell_px() const { return cell_; }  // cell size used by the last extract()
 
  private:
   OcclusionEdgeConfig config_;
-  int gw_ = 0, gh_ = 0;
+  int choose_cell(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts, const Isometry3& T);
+  int gw_ = 0, gh_ = 0, cell_ = 1;
+  std::vector<unsigned char> occupancy_;
   std::vector<float> depth_;      // per cell, +inf when empty
   std::vector<float> score_;      // outermost-point score per silhouette cell
   std::vector<int> index_;        // point index of the nearest point per cell, -1 when empty

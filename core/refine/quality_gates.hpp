@@ -11,8 +11,11 @@ namespace galibr::refine {
 struct QualityGateConfig {
   int min_edge_points = 300;          // associated edge points (all keyframes, final level)
   int min_segments = 12;              // distinct image segments used
-  double min_inlier_ratio = 0.35;     // associated / projected edge points at the final level
-  double max_residual_px = 1.5;       // RMS point-to-line distance of inliers (px)
+  // Associated / projected edge points at the final level. Real scenes have many LiDAR silhouettes
+  // with no straight image segment (tree crowns, rounded cars): 0.25-0.3 on KITTI and 0.4-0.5 on the
+  // simulator at the true extrinsic, so this gate only catches gross failures.
+  double min_inlier_ratio = 0.2;
+  double max_residual_px = 2.5;       // RMS point-to-line distance of the matches (px, 4 px radius)
   double max_sigma_translation_m = 0.02;
   double max_sigma_rotation_rad = 0.2 * 3.14159265358979323846 / 180.0;
   double min_observability = 0.05;    // per-DOF figure in [0,1] (see RefineResult::observability)

@@ -203,18 +203,6 @@ TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   }
 }
 
-TEST(Refine, DISABLED_DebugFromTruth) {
-  const CameraIntrinsics K = test_camera();
-  const Isometry3 T_true = truth_extrinsic();
-  const auto kfs = box_scene(K, T_true, 8, 7);
-  RefineConfig cfg;
-  cfg.check_subsets = false;
-  const RefineResult r = refine_extrinsic(cfg, K, kfs, T_true);
-  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_true);
-  std::printf("err t %.4f %.4f %.4f rpy %.4f %.4f %.4f deg; sigma %.4f %.4f %.4f  %s\n", e.translation[0], e.translation[1], e.translation[2],
-    rad2deg(e.rpy[0]), rad2deg(e.rpy[1]), rad2deg(e.rpy[2]), r.sigma[0], r.sigma[1], r.sigma[2], r.reason.c_str());
-}
-
 TEST(Refine, FeaturelessSceneIsRejectedWithNoEdges) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T = truth_extrinsic();
