@@ -68,6 +68,7 @@ struct Calibrator::Impl {
     std::int64_t stamp_ns = 0;
     cv::Mat image;
     std::vector<Eigen::Vector3f> points;  // non-ground, LiDAR frame at the image time
+    std::vector<Eigen::Vector3f> ground;  // ground (occupies depth in the camera view, never an edge)
   };
   struct KeyframeImage {
     std::int64_t stamp_ns = 0;
@@ -156,7 +157,8 @@ struct Calibrator::Impl {
     return true;
   }
 
-  std::vector<Eigen::Vector3f> accumulate_non_ground(std::int64_t t, const Isometry3& T_w_l) const {
+  std::vector<Eigen::Vector3f> accumulate_non_ground(std::int64_t t, const Isometry3& T_w_l,
+                                                    std::vector<Eigen::Vector3f>* ground = nullptr) const {
     std::vector<Eigen::Vector3f> out;
     const std::int64_t half = static_cast<std::int64_t>(cfg.pipeline.refine_accumulate_s * 1e9);
     const Isometry3 T_l_w = T_w_l.inverse();
@@ -164,6 +166,8 @@ struct Calibrator::Impl {
       if (s.stamp_ns < t - half || s.stamp_ns > t + half || s.non_ground.empty()) continue;
       const Eigen::Isometry3f T = (T_l_w * s.T_world_lidar).cast<float>();
       for (const auto& p : s.non_ground) out.push_back(T * p);
+      if (ground != nullptr)
+        for (const auto& p : s.ground) ground->push_back(T * p);
     }
     return out;
   }
@@ -216,7 +220,7 @@ struct Calibrator::Impl {
         RefineCandidate c;
         c.stamp_ns = kf.stamp_ns;
         c.image = img->second.image;
-        c.points = accumulate_non_ground(kf.stamp_ns, T_w_l);
+        c.points = accumulate_non_ground(kf.stamp_ns, T_w_l, &c.ground);
         refine_candidates.push_back(std::move(c));
         if (static_cast<int>(refine_candidates.size()) > cfg.pipeline.max_refine_keyframes) {
           std::vector<RefineCandidate> kept;
@@ -452,6 +456,7 @@ struct Calibrator::Impl {
       refine::RefineKeyframe k;
       k.image = c.image;
       k.points = c.points;
+      k.ground = c.ground;
       k.stamp_ns = c.stamp_ns;
       kfs.push_back(std::move(k));
     }

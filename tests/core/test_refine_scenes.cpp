@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -31,16 +33,6 @@ Outcome run_refine(const CameraIntrinsics& K, const std::vector<refine::RefineKe
                    const Isometry3& T0, const char* tag) {
   Outcome o;
   refine::RefineConfig cfg;
-  if (std::getenv("RF_CAUCHY")) cfg.cauchy = true;
-  if (const char* r = std::getenv("RF_RADII")) {
-    cfg.search_radii_px.clear();
-    for (const char* q = r; *q;) { char* e; cfg.search_radii_px.push_back(std::strtod(q, &e)); q = *e ? e + 1 : e; }
-  }
-  if (const char* f = std::getenv("RF_HUBER")) cfg.huber_fraction = std::atof(f);
-  if (const char* f = std::getenv("RF_ROTONLY")) cfg.rotation_only_above_px = std::atof(f);
-  if (std::getenv("RF_NOBIAS")) cfg.occlusion.correct_sampling_bias = false;
-  if (const char* f = std::getenv("RF_BIASMAX")) cfg.occlusion.max_bias_correction_px = std::atof(f);
-  if (const char* f = std::getenv("RF_DENSE")) cfg.occlusion.dense_area_ratio = std::atof(f);
   const auto t0 = std::chrono::steady_clock::now();
   o.r = refine::refine_extrinsic(cfg, K, kfs, T0);
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -90,28 +82,9 @@ bool wrong(const geometry::ExtrinsicError& e) {
 
 }  // namespace
 
-TEST(RefineSim, DebugCarUrban) {
-  const int nk = std::getenv("RF_NK") ? std::atoi(std::getenv("RF_NK")) : 6;
-  const auto sk = test::sim_keyframes("car_urban", 1, nk, 60 / nk);
-  const auto& s = *sk.scenario;
-  dump(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, "car_urban");
-  run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, s.T_camera_lidar, "car_urban truth");
-  run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, 1),
-             "car_urban perturbed");
-}
-
-TEST(RefineSim, DebugForest) {
-  const int nk = std::getenv("RF_NK") ? std::atoi(std::getenv("RF_NK")) : 6;
-  const auto sk = test::sim_keyframes("quadruped_forest", 1, nk, 96 / nk);
-  const auto& s = *sk.scenario;
-  dump(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, "forest");
-  run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, s.T_camera_lidar, "forest truth");
-  run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, 1),
-             "forest perturbed");
-}
-
-TEST(RefineKitti, Debug) {
-  GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
+// KITTI keyframes: every 6th frame, each with the scans +-2 around it, motion-compensated with the
+// KISS-ICP reference trajectory shipped with the data (a stand-in for the calibrator's odometry).
+std::vector<refine::RefineKeyframe> kitti_keyframes(CameraIntrinsics* K, Isometry3* T_true) {
   const auto root = test::shared_data() / "kitti_raw_2011_09_26";
   drivers::OpenOptions opt;
   opt.quiet = true;
@@ -119,7 +92,6 @@ TEST(RefineKitti, Debug) {
   const drivers::Truth truth = drivers::load_truth(root / "2011_09_26");
   const std::vector<Isometry3> ref = drivers::read_kitti_poses(root / "reference_poses_kiss_icp.txt");
   const std::size_t n = std::min(seq->info().lidar_count, ref.size());
-  ASSERT_GT(n, 20u);
   // Reference trajectory: pose i at the middle of sweep i.
   std::vector<std::int64_t> mid(n);
   const std::int64_t half_sweep = 50'000'000;
@@ -147,8 +119,106 @@ TEST(RefineKitti, Debug) {
     const CameraFrame f = seq->frame(c);
     kfs.push_back(b.keyframe(f.image, f.stamp_ns, pose));
   }
-  const CameraIntrinsics& K = seq->intrinsics();
-  dump(K, kfs, truth.T_camera_lidar, "kitti");
-  run_refine(K, kfs, truth.T_camera_lidar, truth.T_camera_lidar, "kitti truth");
-  run_refine(K, kfs, truth.T_camera_lidar, test::perturbed_start(truth.T_camera_lidar, 2.0, 0.15, 1), "kitti perturbed");
+  *K = seq->intrinsics();
+  *T_true = truth.T_camera_lidar;
+  dump(*K, kfs, truth.T_camera_lidar, "kitti");
+  return kfs;
+}
+
+// From GP-init-sized starts the refinement either converges within the issue's KITTI targets or says
+// not_converged; never a wrong answer reported converged. Measured (README): 1 of these 4 starts
+// converges (1.2/0.3/0.6 cm, 0.09/0.03/0.09 deg); the others end in a local minimum or with
+// disagreeing halves and are rejected by the subset gate.
+TEST(RefineKitti, FromGpInitSizedStartsConvergedMeansWithinTargets) {
+  GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
+  CameraIntrinsics K;
+  Isometry3 T_true;
+  const auto kfs = kitti_keyframes(&K, &T_true);
+  ASSERT_GE(kfs.size(), 10u);
+  // GP-init-sized errors: 1.5-2 deg and 10-17 cm in random directions.
+  const double deg[] = {2.0, 1.5, 2.0, 1.5};
+  const double m[] = {0.15, 0.17, 0.10, 0.12};
+  int converged = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Outcome o = run_refine(K, kfs, T_true, test::perturbed_start(T_true, deg[i], m[i], 1 + i), "kitti");
+    EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+    if (o.r.status != CalibrationStatus::kConverged) {
+      EXPECT_FALSE(o.r.reason.empty());
+      continue;
+    }
+    ++converged;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LT(std::abs(o.e.translation[a]), 0.02) << "start " << i << " axis " << a;
+      EXPECT_LT(rad2deg(std::abs(o.e.rpy[a])), 0.3) << "start " << i << " axis " << a;
+    }
+  }
+  EXPECT_GE(converged, 1);
+}
+
+TEST(RefineKitti, FarStartIsNeverReportedConvergedWrong) {
+  GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
+  CameraIntrinsics K;
+  Isometry3 T_true;
+  const auto kfs = kitti_keyframes(&K, &T_true);
+  for (int i = 0; i < 3; ++i) {
+    const Outcome o = run_refine(K, kfs, T_true, test::perturbed_start(T_true, 6.0, 0.5, 11 + i), "kitti far");
+    EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+  }
+}
+
+// CI: a simulated street (car rig), 8 keyframes 0.6 s apart, each with the scans within +-0.05 s,
+// start 2 deg / 15 cm off. Measured: rotation to -0.32/-0.47/-0.01 deg, translation 10/5/6 cm, not
+// converged (the halves disagree by 31 cm): the translation basin is not reached on this sequence
+// (README). Asserted: the rotation is pulled in (each axis < 0.6 deg, from 2 deg), and no wrong
+// answer is reported converged.
+TEST(RefineSim, SimulatedStreetPullsInTheRotationAndStaysHonest) {
+  const auto sk = test::sim_keyframes("car_urban", 2, 8, 6, 0.05);
+  const sim::Scenario& s = *sk.scenario;
+  dump(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, "car_urban");
+  const Isometry3 T0 = test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, 2);
+  const Outcome o = run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, T0, "car_urban seed 2");
+  EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+  for (int a = 0; a < 3; ++a) EXPECT_LT(rad2deg(std::abs(o.e.rpy[a])), 0.6) << "axis " << a;
+  if (o.r.status == CalibrationStatus::kConverged) {
+    for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(o.e.translation[a]), 0.03) << "axis " << a;
+  }
+}
+
+// The simulator table (issue 5): every preset x 5 seeds from GP-init-sized starts. Heavy (minutes):
+// runs only with GALIBR_REFINE_SIM_EVAL=1; prints one line per run and the per-axis median / worst.
+TEST(RefineSim, PresetsTable) {
+  if (std::getenv("GALIBR_REFINE_SIM_EVAL") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_SIM_EVAL=1 to run";
+  int wrong_converged = 0, converged = 0, runs = 0;
+  for (const std::string& preset : sim::preset_names()) {
+    std::vector<std::array<double, 6>> errs;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      const bool car = preset.rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, seed, 10, car ? 6 : 10, car ? 0.05 : 0.15);
+      const sim::Scenario& s = *sk.scenario;
+      const Outcome o = run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar,
+                                   test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, static_cast<unsigned>(seed)),
+                                   (preset + " seed " + std::to_string(seed)).c_str());
+      ++runs;
+      if (o.r.status == CalibrationStatus::kConverged) {
+        ++converged;
+        if (wrong(o.e)) ++wrong_converged;
+      }
+      errs.push_back({std::abs(o.e.translation.x()), std::abs(o.e.translation.y()), std::abs(o.e.translation.z()),
+                      rad2deg(std::abs(o.e.rpy.x())), rad2deg(std::abs(o.e.rpy.y())), rad2deg(std::abs(o.e.rpy.z()))});
+    }
+    std::array<double, 6> med{}, worst{};
+    for (int a = 0; a < 6; ++a) {
+      std::vector<double> v;
+      for (const auto& e : errs) v.push_back(e[static_cast<std::size_t>(a)]);
+      std::sort(v.begin(), v.end());
+      med[static_cast<std::size_t>(a)] = v[v.size() / 2];
+      worst[static_cast<std::size_t>(a)] = v.back();
+    }
+    std::printf("[refine table] %s: median %.1f %.1f %.1f cm %.2f %.2f %.2f deg; worst %.1f %.1f %.1f cm %.2f %.2f %.2f deg\n",
+                preset.c_str(), 100 * med[0], 100 * med[1], 100 * med[2], med[3], med[4], med[5], 100 * worst[0],
+                100 * worst[1], 100 * worst[2], worst[3], worst[4], worst[5]);
+  }
+  std::printf("[refine table] %d runs, %d converged, %d wrong answers reported converged\n", runs, converged,
+              wrong_converged);
+  EXPECT_EQ(wrong_converged, 0);
 }
