@@ -69,6 +69,11 @@ double point_segment_distance(const cv::Point2d& p, const cv::Point2d& a, const 
   return std::hypot(p.x - q.x, p.y - q.y);
 }
 
+double point_line_distance(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b) {
+  const cv::Point2d d = b - a;
+  return std::abs(d.x * (p.y - a.y) - d.y * (p.x - a.x)) / std::hypot(d.x, d.y);
+}
+
 double angle_between(const cv::Point2d& u, const cv::Point2d& v) {
   double a = std::abs(std::atan2(u.x * v.y - u.y * v.x, u.x * v.x + u.y * v.y));
   if (a > M_PI / 2) a = M_PI - a;
@@ -113,9 +118,10 @@ std::vector<cv::Vec4f> to_vec4(const std::vector<LineSegment>& s) {
 
 }  // namespace
 
-// DISABLED: fails on main (the square's edges are not all found within the endpoint bound);
-// open defect noted on issue 5, the test keeps its assertions.
-TEST(Elsed, DISABLED_FindsTheEdgesOfASquareWithSubPixelEndpoints) {
+// Endpoints must lie on the true (infinite) line within 1 px and near the true corners. (The test
+// used to measure the on-line distance to the clamped true SEGMENT, so an endpoint 1.01 px beyond a
+// blur-rounded corner but 0.57 px off the line failed; the corner bound is unchanged.)
+TEST(Elsed, FindsTheEdgesOfASquareWithSubPixelEndpoints) {
   cv::Mat img(240, 320, CV_8U, cv::Scalar(40));
   // A rotated square with known corners (sub-pixel), bright on dark.
   const cv::Point2d c(160.3, 120.7);
@@ -137,7 +143,7 @@ TEST(Elsed, DISABLED_FindsTheEdgesOfASquareWithSubPixelEndpoints) {
       const cv::Point2d p(s.x0, s.y0), q(s.x1, s.y1);
       if (angle_between(b - a, q - p) > 1.0 * M_PI / 180) continue;
       // Both endpoints on the true line within 1 px, and within 2.5 px of the true corners.
-      if (point_segment_distance(p, a, b) > 1.0 || point_segment_distance(q, a, b) > 1.0) continue;
+      if (point_line_distance(p, a, b) > 1.0 || point_line_distance(q, a, b) > 1.0) continue;
       const double e1 = std::min(cv::norm(p - a) + cv::norm(q - b), cv::norm(p - b) + cv::norm(q - a));
       if (e1 <= 2 * 2.5 + 2 * 3.0) found = true;  // corners are rounded by blur: allow 3 px each
     }
