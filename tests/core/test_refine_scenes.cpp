@@ -1,0 +1,224 @@
+// Edge refinement on real-looking data: simulated sequences rendered in-process and the shared KITTI
+// drive, from the true extrinsic perturbed by a GP-init-sized error (the refiner never sees the
+// truth; it is used here to build the start and to judge). See refine_scene_support.hpp.
+#include "core/geometry/se3.hpp"
+#include "core/refine/edge_refiner.hpp"
+#include "drivers/dataset.hpp"
+#include "drivers/truth.hpp"
+#include "tests/core/refine_scene_support.hpp"
+#include "tests/test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+using namespace galibr;
+using geometry::deg2rad;
+using geometry::rad2deg;
+
+namespace {
+
+struct Outcome {
+  refine::RefineResult r;
+  geometry::ExtrinsicError e;
+  double seconds = 0;
+};
+
+Outcome run_refine(const CameraIntrinsics& K, const std::vector<refine::RefineKeyframe>& kfs, const Isometry3& T_true,
+                   const Isometry3& T0, const char* tag) {
+  Outcome o;
+  refine::RefineConfig cfg;
+  const auto t0 = std::chrono::steady_clock::now();
+  o.r = refine::refine_extrinsic(cfg, K, kfs, T0);
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.e = geometry::extrinsic_error(o.r.T_camera_lidar, T_true);
+  const auto e0 = geometry::extrinsic_error(T0, T_true);
+  std::printf("[refine %s] start %.1f %.1f %.1f cm %.2f %.2f %.2f deg -> %.2f %.2f %.2f cm %.3f %.3f %.3f deg; %s; "
+              "%s; inl %d/%d (%.2f) segs %d res %.2f px; sigma %.2f %.2f %.2f cm %.3f %.3f %.3f deg; %.2f s\n",
+              tag, 100 * e0.translation.x(), 100 * e0.translation.y(), 100 * e0.translation.z(), rad2deg(e0.rpy.x()),
+              rad2deg(e0.rpy.y()), rad2deg(e0.rpy.z()), 100 * o.e.translation.x(), 100 * o.e.translation.y(),
+              100 * o.e.translation.z(), rad2deg(o.e.rpy.x()), rad2deg(o.e.rpy.y()), rad2deg(o.e.rpy.z()),
+              to_string(o.r.status), o.r.reason.c_str(), o.r.figures.inliers, o.r.figures.edge_points,
+              o.r.figures.inlier_ratio, o.r.figures.segments_used, o.r.figures.residual_px, 100 * o.r.sigma[0],
+              100 * o.r.sigma[1], 100 * o.r.sigma[2], rad2deg(o.r.sigma[3]), rad2deg(o.r.sigma[4]),
+              rad2deg(o.r.sigma[5]), o.seconds);
+  for (const auto& l : o.r.level_stats)
+    std::printf("    level r=%.0f edge points %d matches %d rms %.2f px\n", l.radius_px, l.edge_points, l.matches, l.rms_px);
+  return o;
+}
+
+// GALIBR_REFINE_DUMP=prefix: writes keyframe images with ELSED segments (green) and occlusion edge
+// points at the true extrinsic (red) for looking at.
+void dump(const CameraIntrinsics& K, const std::vector<refine::RefineKeyframe>& kfs, const Isometry3& T, const char* tag) {
+  const char* prefix = std::getenv("GALIBR_REFINE_DUMP");
+  if (prefix == nullptr) return;
+  refine::ElsedDetector det({}, K.width, K.height);
+  refine::OcclusionEdgeExtractor ex;
+  std::vector<refine::OcclusionEdgePoint> edges;
+  for (std::size_t i = 0; i < kfs.size() && i < 3; ++i) {
+    cv::Mat vis;
+    cv::cvtColor(kfs[i].image, vis, cv::COLOR_GRAY2BGR);
+    for (const auto& sg : det.detect(kfs[i].image))
+      if (sg.length() >= 20) cv::line(vis, cv::Point2f(sg.x0, sg.y0), cv::Point2f(sg.x1, sg.y1), cv::Scalar(0, 255, 0), 1);
+    ex.extract(K, kfs[i].points, T, edges, kfs[i].ground.empty() ? nullptr : &kfs[i].ground);
+    std::printf("  dump %s %zu: cell %d px, %zu edge points\n", tag, i, ex.last_cell_px(), edges.size());
+    for (const auto& e : edges) {
+      const cv::Point2f p(e.pixel.x(), e.pixel.y());
+      cv::circle(vis, p, 2, e.tangent_valid ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 0, 255), -1);
+      if (e.tangent_valid) cv::line(vis, p, p + 6 * cv::Point2f(e.normal.x(), e.normal.y()), cv::Scalar(255, 128, 0), 1);
+    }
+    cv::imwrite(std::string(prefix) + tag + "_" + std::to_string(i) + ".png", vis);
+  }
+}
+
+bool wrong(const geometry::ExtrinsicError& e) {
+  return e.translation.cwiseAbs().maxCoeff() > 0.05 || rad2deg(e.rpy.cwiseAbs().maxCoeff()) > 1.0;
+}
+
+}  // namespace
+
+// KITTI keyframes: every 6th frame, each with the scans +-2 around it, motion-compensated with the
+// KISS-ICP reference trajectory shipped with the data (a stand-in for the calibrator's odometry).
+std::vector<refine::RefineKeyframe> kitti_keyframes(CameraIntrinsics* K, Isometry3* T_true) {
+  const auto root = test::shared_data() / "kitti_raw_2011_09_26";
+  drivers::OpenOptions opt;
+  opt.quiet = true;
+  auto seq = drivers::open_sequence(root / "2011_09_26/sfnd_sync", opt);
+  const drivers::Truth truth = drivers::load_truth(root / "2011_09_26");
+  const std::vector<Isometry3> ref = drivers::read_kitti_poses(root / "reference_poses_kiss_icp.txt");
+  const std::size_t n = std::min(seq->info().lidar_count, ref.size());
+  // Reference trajectory: pose i at the middle of sweep i.
+  std::vector<std::int64_t> mid(n);
+  const std::int64_t half_sweep = 50'000'000;
+  for (std::size_t i = 0; i < n; ++i) mid[i] = seq->lidar_stamp_ns(i) + half_sweep;
+  const test::PoseAt pose = [&](std::int64_t t) {
+    if (t <= mid.front()) return ref.front();
+    if (t >= mid.back()) return ref.back();
+    const std::size_t b = static_cast<std::size_t>(std::upper_bound(mid.begin(), mid.end(), t) - mid.begin());
+    const double u = static_cast<double>(t - mid[b - 1]) / static_cast<double>(mid[b] - mid[b - 1]);
+    return test::interpolate_pose(ref[b - 1], ref[b], u);
+  };
+  std::vector<refine::RefineKeyframe> kfs;
+  for (std::size_t c = 2; c + 2 < n; c += 6) {
+    test::KeyframeBuilder b;
+    for (std::size_t j = c - 2; j <= c + 2; ++j) {
+      const LidarScan scan = seq->lidar(j);
+      test::RawScan raw;
+      raw.stamp_ns = scan.stamp_ns;
+      for (const auto& p : scan.points) {
+        raw.points.emplace_back(p.x, p.y, p.z);
+        raw.times_ns.push_back(scan.stamp_ns + static_cast<std::int64_t>(p.time_s * 1e9));
+      }
+      b.add_scan(raw);
+    }
+    const CameraFrame f = seq->frame(c);
+    kfs.push_back(b.keyframe(f.image, f.stamp_ns, pose));
+  }
+  *K = seq->intrinsics();
+  *T_true = truth.T_camera_lidar;
+  dump(*K, kfs, truth.T_camera_lidar, "kitti");
+  return kfs;
+}
+
+// From GP-init-sized starts the refinement either converges within the issue's KITTI targets or says
+// not_converged; never a wrong answer reported converged. Measured (README): 1 of these 4 starts
+// converges (1.2/0.3/0.6 cm, 0.09/0.03/0.09 deg); the others end in a local minimum or with
+// disagreeing halves and are rejected by the subset gate.
+TEST(RefineKitti, FromGpInitSizedStartsConvergedMeansWithinTargets) {
+  GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
+  CameraIntrinsics K;
+  Isometry3 T_true;
+  const auto kfs = kitti_keyframes(&K, &T_true);
+  ASSERT_GE(kfs.size(), 10u);
+  // GP-init-sized errors: 1.5-2 deg and 10-17 cm in random directions.
+  const double deg[] = {2.0, 1.5, 2.0, 1.5};
+  const double m[] = {0.15, 0.17, 0.10, 0.12};
+  int converged = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Outcome o = run_refine(K, kfs, T_true, test::perturbed_start(T_true, deg[i], m[i], 1 + i), "kitti");
+    EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+    if (o.r.status != CalibrationStatus::kConverged) {
+      EXPECT_FALSE(o.r.reason.empty());
+      continue;
+    }
+    ++converged;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LT(std::abs(o.e.translation[a]), 0.02) << "start " << i << " axis " << a;
+      EXPECT_LT(rad2deg(std::abs(o.e.rpy[a])), 0.3) << "start " << i << " axis " << a;
+    }
+  }
+  EXPECT_GE(converged, 1);
+}
+
+TEST(RefineKitti, FarStartIsNeverReportedConvergedWrong) {
+  GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
+  CameraIntrinsics K;
+  Isometry3 T_true;
+  const auto kfs = kitti_keyframes(&K, &T_true);
+  for (int i = 0; i < 3; ++i) {
+    const Outcome o = run_refine(K, kfs, T_true, test::perturbed_start(T_true, 6.0, 0.5, 11 + i), "kitti far");
+    EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+  }
+}
+
+// CI: a simulated street (car rig), 8 keyframes 0.6 s apart, each with the scans within +-0.05 s,
+// start 2 deg / 15 cm off. Measured: rotation to -0.32/-0.47/-0.01 deg, translation 10/5/6 cm, not
+// converged (the halves disagree by 31 cm): the translation basin is not reached on this sequence
+// (README). Asserted: the rotation is pulled in (each axis < 0.6 deg, from 2 deg), and no wrong
+// answer is reported converged.
+TEST(RefineSim, SimulatedStreetPullsInTheRotationAndStaysHonest) {
+  const auto sk = test::sim_keyframes("car_urban", 2, 8, 6, 0.05);
+  const sim::Scenario& s = *sk.scenario;
+  dump(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, "car_urban");
+  const Isometry3 T0 = test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, 2);
+  const Outcome o = run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar, T0, "car_urban seed 2");
+  EXPECT_FALSE(o.r.status == CalibrationStatus::kConverged && wrong(o.e)) << "wrong answer reported converged";
+  for (int a = 0; a < 3; ++a) EXPECT_LT(rad2deg(std::abs(o.e.rpy[a])), 0.6) << "axis " << a;
+  if (o.r.status == CalibrationStatus::kConverged) {
+    for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(o.e.translation[a]), 0.03) << "axis " << a;
+  }
+}
+
+// The simulator table (issue 5): every preset x 5 seeds from GP-init-sized starts. Heavy (minutes):
+// runs only with GALIBR_REFINE_SIM_EVAL=1; prints one line per run and the per-axis median / worst.
+TEST(RefineSim, PresetsTable) {
+  if (std::getenv("GALIBR_REFINE_SIM_EVAL") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_SIM_EVAL=1 to run";
+  int wrong_converged = 0, converged = 0, runs = 0;
+  for (const std::string& preset : sim::preset_names()) {
+    std::vector<std::array<double, 6>> errs;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      const bool car = preset.rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, seed, 10, car ? 6 : 10, car ? 0.05 : 0.15);
+      const sim::Scenario& s = *sk.scenario;
+      const Outcome o = run_refine(s.camera.intrinsics, sk.keyframes, s.T_camera_lidar,
+                                   test::perturbed_start(s.T_camera_lidar, 2.0, 0.15, static_cast<unsigned>(seed)),
+                                   (preset + " seed " + std::to_string(seed)).c_str());
+      ++runs;
+      if (o.r.status == CalibrationStatus::kConverged) {
+        ++converged;
+        if (wrong(o.e)) ++wrong_converged;
+      }
+      errs.push_back({std::abs(o.e.translation.x()), std::abs(o.e.translation.y()), std::abs(o.e.translation.z()),
+                      rad2deg(std::abs(o.e.rpy.x())), rad2deg(std::abs(o.e.rpy.y())), rad2deg(std::abs(o.e.rpy.z()))});
+    }
+    std::array<double, 6> med{}, worst{};
+    for (int a = 0; a < 6; ++a) {
+      std::vector<double> v;
+      for (const auto& e : errs) v.push_back(e[static_cast<std::size_t>(a)]);
+      std::sort(v.begin(), v.end());
+      med[static_cast<std::size_t>(a)] = v[v.size() / 2];
+      worst[static_cast<std::size_t>(a)] = v.back();
+    }
+    std::printf("[refine table] %s: median %.1f %.1f %.1f cm %.2f %.2f %.2f deg; worst %.1f %.1f %.1f cm %.2f %.2f %.2f deg\n",
+                preset.c_str(), 100 * med[0], 100 * med[1], 100 * med[2], med[3], med[4], med[5], 100 * worst[0],
+                100 * worst[1], 100 * worst[2], worst[3], worst[4], worst[5]);
+  }
+  std::printf("[refine table] %d runs, %d converged, %d wrong answers reported converged\n", runs, converged,
+              wrong_converged);
+  EXPECT_EQ(wrong_converged, 0);
+}
