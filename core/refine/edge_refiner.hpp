@@ -45,7 +45,7 @@ struct RefineConfig {
   double huber_min_px = 1.0;
   bool cauchy = true;                // Cauchy kernel (redescending) instead of Huber, same scale
   double rotation_only_above_px = 20;  // levels with a larger radius solve for the rotation only
-  int iterations_per_level = 10;
+  int iterations_per_level = 20;
   int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
   int min_keyframes = 2;

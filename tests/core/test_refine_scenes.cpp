@@ -126,9 +126,10 @@ std::vector<refine::RefineKeyframe> kitti_keyframes(CameraIntrinsics* K, Isometr
 }
 
 // From GP-init-sized starts the refinement either converges within the KITTI targets or says
-// not_converged; never a wrong answer reported converged. Measured (README): 1 of these 4 starts
-// converges (1.2/0.3/0.6 cm, 0.09/0.03/0.09 deg); the others end in a local minimum or with
-// disagreeing halves and are rejected by the subset gate.
+// not_converged; never a wrong answer reported converged. Measured (README): 3 of these 4 starts end
+// within 2.5 cm / 0.25 deg, 1 is reported converged (1.45/1.46/0.46 cm, 0.22/0.07/0.08 deg); the
+// halves of the other two disagree by 3.5-3.9 cm, and start 4 ends in a local minimum (y +8 cm);
+// all three are rejected by the subset gate.
 TEST(RefineKitti, FromGpInitSizedStartsConvergedMeansWithinTargets) {
   GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
   CameraIntrinsics K;
@@ -167,8 +168,8 @@ TEST(RefineKitti, FarStartIsNeverReportedConvergedWrong) {
 }
 
 // CI: a simulated street (car rig), 8 keyframes 0.6 s apart, each with the scans within +-0.05 s,
-// start 2 deg / 15 cm off. Measured: rotation to -0.32/-0.47/-0.01 deg, translation 10/5/6 cm, not
-// converged (the halves disagree by 31 cm): the translation basin is not reached on this sequence
+// start 2 deg / 15 cm off. Measured: rotation to 0.20/0.54/0.22 deg, translation 20/5/18 cm, not
+// converged (the halves disagree by 17 cm): the translation basin is not reached on this sequence
 // (README). Asserted: the rotation is pulled in (each axis < 0.6 deg, from 2 deg), and no wrong
 // answer is reported converged.
 TEST(RefineSim, SimulatedStreetPullsInTheRotationAndStaysHonest) {
