@@ -25,7 +25,7 @@ for preset in quadruped_forest quadruped_rough car_rural car_urban; do
   for seed in $(seq 1 "$SEEDS"); do
     d="$OUT/$preset-$seed"
     if [ ! -f "$d/truth.yaml" ]; then
-      "$GALIBR" sim --preset "$preset" --seed "$seed" --out "$d" --frames "$FRAMES" > /dev/null
+      "$GALIBR" sim --preset "$preset" --seed "$seed" --out "$d" --frames "$FRAMES" --no-recording --threads 1 > /dev/null
     fi
     echo "== $preset seed $seed"
     "$GALIBR" odometry "$d/kitti" -o "$d/poses.txt" --truth "$d/truth.yaml" -q | grep -E "median|vs truth"

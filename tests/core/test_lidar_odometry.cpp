@@ -167,8 +167,8 @@ TEST(LidarOdometry, EmptyScanKeepsPrediction) {
 }
 
 // DISABLED: the endpoint is 7.99 m against KISS-ICP's 7.61 m (5 %). The difference builds up in the
-// reference's first 4 scans (0.67 m there against 0.97-1.00 m forward and backward here, README
-// "LiDAR GP-init"); from scan 4 to the end both agree within 1 %. Kept disabled, not loosened.
+// reference's first 4 scans (0.67 m there against 0.96-0.97 m forward and backward here, README
+// "LiDAR GP-init"); from scan 4 to the end they differ by 1.2 %. Kept disabled, not loosened.
 TEST(LidarOdometryKitti, DISABLED_EndpointMatchesKissIcpReference) {
   GALIBR_REQUIRE_SHARED(test::kKittiVelodyne);
   GALIBR_REQUIRE_SHARED(test::kKittiReference);
