@@ -23,6 +23,20 @@ std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path) {
   return std::vector<std::uint8_t>(s.begin(), s.end());
 }
 
+void for_each_text_line(const std::filesystem::path& path,
+                        const std::function<void(const std::string& text, int number)>& on_line) {
+  std::istringstream lines(read_text_file(path));
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    const auto b = line.find_first_not_of(" \t\r\n");
+    if (b == std::string::npos) continue;
+    const auto e = line.find_last_not_of(" \t\r\n");
+    on_line(line.substr(b, e - b + 1), number);
+  }
+}
+
 void write_file_atomic(const std::filesystem::path& path, const std::string& contents) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,10 @@ namespace galibr::drivers {
 
 std::string read_text_file(const std::filesystem::path& path);
 std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path);
+// Calls on_line(text, number) for every line of a text file that is not blank, with the text
+// trimmed of surrounding whitespace and number counted from 1 over all lines (for error messages).
+void for_each_text_line(const std::filesystem::path& path,
+                        const std::function<void(const std::string& text, int number)>& on_line);
 // Writes via a temporary file + fsync + rename so readers never see a half-written file.
 void write_file_atomic(const std::filesystem::path& path, const std::string& contents);
 

@@ -56,39 +56,27 @@ bool parse_kitti_datetime(const std::string& text, std::int64_t* ns) {
 }
 
 std::vector<std::int64_t> read_kitti_raw_timestamps(const std::filesystem::path& path) {
-  std::istringstream lines(read_text_file(path));
   std::vector<std::int64_t> out;
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    if (trim(line).empty()) continue;
+  for_each_text_line(path, [&](const std::string& t, int number) {
     std::int64_t ns = 0;
-    if (!parse_kitti_datetime(line, &ns))
+    if (!parse_kitti_datetime(t, &ns))
       throw InputError(path.string(), "line " + std::to_string(number) +
-                                          ": expected 'YYYY-MM-DD HH:MM:SS.nnnnnnnnn', got '" +
-                                          trim(line) + "'");
+                                          ": expected 'YYYY-MM-DD HH:MM:SS.nnnnnnnnn', got '" + t + "'");
     out.push_back(ns);
-  }
+  });
   return out;
 }
 
 std::vector<std::int64_t> read_kitti_odometry_times(const std::filesystem::path& path) {
-  std::istringstream lines(read_text_file(path));
   std::vector<std::int64_t> out;
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    const std::string t = trim(line);
-    if (t.empty()) continue;
+  for_each_text_line(path, [&](const std::string& t, int number) {
     char* end = nullptr;
     const double s = std::strtod(t.c_str(), &end);
     if (end == t.c_str() || *end != '\0' || !std::isfinite(s))
       throw InputError(path.string(), "line " + std::to_string(number) +
                                           ": expected a time in seconds, got '" + t + "'");
     out.push_back(static_cast<std::int64_t>(std::llround(s * 1e9)));
-  }
+  });
   return out;
 }
 

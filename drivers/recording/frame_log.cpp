@@ -12,16 +12,8 @@
 namespace galibr::drivers {
 
 std::vector<std::int64_t> read_ns_stamps(const std::filesystem::path& path) {
-  std::istringstream lines(read_text_file(path));
   std::vector<std::int64_t> out;
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    const auto b = line.find_first_not_of(" \t\r");
-    if (b == std::string::npos) continue;
-    const auto e = line.find_last_not_of(" \t\r");
-    const std::string t = line.substr(b, e - b + 1);
+  for_each_text_line(path, [&](const std::string& t, int number) {
     errno = 0;
     char* end = nullptr;
     const long long v = std::strtoll(t.c_str(), &end, 10);
@@ -29,7 +21,7 @@ std::vector<std::int64_t> read_ns_stamps(const std::filesystem::path& path) {
       throw InputError(path.string(), "line " + std::to_string(number) +
                                           ": expected one integer nanosecond stamp, got '" + t + "'");
     out.push_back(v);
-  }
+  });
   return out;
 }
 
