@@ -1,22 +1,16 @@
 #include "drivers/ouster/imu_packet.hpp"
 
+#include "drivers/ouster/packet_format.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace galibr::drivers::ouster {
 
 namespace {
 
-template <typename T>
-T load_le(const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);  // x86-64 / aarch64 are little-endian, as the packets are
-  return v;
-}
-
 Vec3 load_vec3f(const std::uint8_t* p) {
-  return {load_le<float>(p), load_le<float>(p + 4), load_le<float>(p + 8)};
+  return {PacketFormat::load<float>(p), PacketFormat::load<float>(p + 4), PacketFormat::load<float>(p + 8)};
 }
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
@@ -61,22 +55,22 @@ int ImuPacketDecoder::decode(const std::uint8_t* data, std::size_t size, std::sp
   };
   if (legacy_) {
     // sys_ts @0, accel_ts @8, gyro_ts @16, accel xyz @24 (g), gyro xyz @36 (deg/s).
-    if (!fill(out[0], load_le<std::uint64_t>(data + 8), data + 24, data + 36)) {
+    if (!fill(out[0], PacketFormat::load<std::uint64_t>(data + 8), data + 24, data + 36)) {
       *error = "IMU packet holds a non-finite acceleration or angular rate";
       return -1;
     }
     return 1;
   }
-  if (load_le<std::uint16_t>(data) != 2) {
+  if (PacketFormat::load<std::uint16_t>(data) != 2) {
     *error = "packet_type is not 2 (IMU) in an ACCEL32_GYRO32_NMEA packet";
     return -1;
   }
   int n = 0;
   for (std::size_t k = 0; k < samples_per_packet_; ++k) {
     const std::uint8_t* m = data + kHeaderBytes + kNmeaBytes + kMeasurementBytes * k;
-    const std::uint16_t status = load_le<std::uint16_t>(m + 10);
+    const std::uint16_t status = PacketFormat::load<std::uint16_t>(m + 10);
     if ((status & 1u) == 0) continue;  // measurement not valid
-    if (!fill(out[static_cast<std::size_t>(n)], load_le<std::uint64_t>(m), m + 12, m + 24)) {
+    if (!fill(out[static_cast<std::size_t>(n)], PacketFormat::load<std::uint64_t>(m), m + 12, m + 24)) {
       *error = "IMU measurement holds a non-finite acceleration or angular rate";
       return -1;
     }

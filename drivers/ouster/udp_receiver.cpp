@@ -1,6 +1,7 @@
 #include "drivers/ouster/udp_receiver.hpp"
 
 #include "drivers/io/input_error.hpp"
+#include "drivers/ouster/imu_packet.hpp"
 #include "rt/monotonic_time.hpp"
 
 #include <poll.h>
@@ -10,22 +11,11 @@
 
 namespace galibr::drivers::ouster {
 
-namespace {
-
-std::size_t imu_packet_bytes_for(const SensorInfo& info) {
-  if (info.udp_profile_imu == "LEGACY" || info.udp_profile_imu.empty()) return 48;
-  // ACCEL32_GYRO32_NMEA: header 32 + NMEA block 100 + N x 36 + footer 32.
-  const int n = info.imu_measurements_per_packet > 0 ? info.imu_measurements_per_packet : 1;
-  return 32 + 100 + 36 * static_cast<std::size_t>(n) + 32;
-}
-
-}  // namespace
-
 OusterUdpReceiver::OusterUdpReceiver(const SensorInfo& info, UdpReceiverConfig config)
     : info_(info),
       config_(std::move(config)),
       format_(info),
-      imu_bytes_(imu_packet_bytes_for(info)),
+      imu_bytes_(ImuPacketDecoder(info).packet_bytes()),
       batch_(static_cast<std::size_t>(std::max(1, config_.batch))),
       loss_(info, format_.max_frame_id()) {
   expected_init_id_ = config_.check_init_id ? info.init_id : 0;
