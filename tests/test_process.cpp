@@ -1,5 +1,7 @@
 #include "tests/test_process.hpp"
 
+#include "drivers/net/udp_socket.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -57,6 +59,11 @@ int wait_for(const Child& c, std::chrono::milliseconds timeout) { return wait_ch
 
 int run(const std::vector<std::string>& args, const std::filesystem::path& log, std::chrono::milliseconds timeout) {
   return wait_for(spawn(args, log), timeout);
+}
+
+int free_udp_port() {
+  auto s = drivers::net::UdpSocket::bind({0x7F000001, 0});
+  return static_cast<int>(s.local_endpoint().port);
 }
 
 std::string slurp(const std::filesystem::path& p) {

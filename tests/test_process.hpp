@@ -29,6 +29,8 @@ ChildExit wait_child(const Child& c, std::chrono::milliseconds timeout);
 int wait_for(const Child& c, std::chrono::milliseconds timeout);
 // spawn + wait_for.
 int run(const std::vector<std::string>& args, const std::filesystem::path& log, std::chrono::milliseconds timeout);
+// A UDP port on 127.0.0.1 that was free a moment ago (bound, read, released).
+int free_udp_port();
 // Whole file as a string ("" when it cannot be read).
 std::string slurp(const std::filesystem::path& p);
 

@@ -6,7 +6,6 @@
 //   -> the furthest state reached, and the decoded extrinsic vs the offline `galibr calibrate`.
 // Every wait is bounded. Skips (with the reason) when a prerequisite binary/feature is absent;
 // a landed piece that fails (sim, replay, daemon) fails the test.
-#include "drivers/net/udp_socket.hpp"
 #include "tests/test_process.hpp"
 #include "tests/test_support.hpp"
 
@@ -33,6 +32,7 @@ namespace fs = std::filesystem;
 namespace {
 
 using galibr::test::Child;
+using galibr::test::free_udp_port;
 using galibr::test::run;
 using galibr::test::slurp;
 using galibr::test::spawn;
@@ -68,11 +68,6 @@ std::vector<nlohmann::json> decode_can(const fs::path& can_log, std::string* why
     }
   }
   return out;
-}
-
-int free_udp_port() {
-  auto s = galibr::drivers::net::UdpSocket::bind({0x7F000001, 0});
-  return s.local_endpoint().port;
 }
 
 const char* kStates[] = {"IDLE", "COLLECTING", "WAITING_ALIGNMENT", "REFINING", "CONVERGED", "NOT_CONVERGED",

@@ -3,7 +3,6 @@
 // recording must hold the same LiDAR scans (decoded from its pcap) and the same frames with the
 // same LiDAR-clock stamps. This is the recorder's real UDP path; the V4L2 camera path is covered
 // by the fake-device tests (tests/drivers/test_v4l2_*.cpp).
-#include "drivers/net/udp_socket.hpp"
 #include "drivers/ouster/ouster_pcap_source.hpp"
 #include "drivers/recording/frame_log.hpp"
 #include "tests/test_process.hpp"
@@ -42,10 +41,7 @@ TEST(Record, ReplayedRecordingIsRecordedAgainUnchanged) {
       << slurp(tmp / "sim.txt");
   const fs::path original = tmp / "recording", copy = tmp / "recorded";
 
-  const int port = [] {
-    auto s = galibr::drivers::net::UdpSocket::bind({0x7F000001, 0});
-    return static_cast<int>(s.local_endpoint().port);
-  }();
+  const int port = galibr::test::free_udp_port();
   // 12 scans at 10 Hz replay in ~1.2 s; the recorder listens for 6 s and stops by itself.
   const auto recorder = spawn({galibr.string(), "record", "--lidar", "udp:127.0.0.1:" + std::to_string(port),
                                "--metadata", (original / "lidar.json").string(), "--camera",
