@@ -35,12 +35,14 @@ daemon:
     can:         {policy: fifo,  priority: 80, cpu: -1}
     lidar:       {policy: fifo,  priority: 70, cpu: -1}
     camera:      {policy: fifo,  priority: 65, cpu: -1}
+    lidar_frontend: {policy: other, nice: 0, cpu: -1}
     calibration: {policy: other, nice: 5,     cpu: -1}
   memory:
     lock: false
   rings:
     scan_slots: 4
-    frame_slots: 8
+    frame_slots: 16
+    sample_slots: 16
     command_slots: 16
   health:
     lidar_timeout_ms: 300

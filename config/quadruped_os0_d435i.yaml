@@ -38,12 +38,14 @@ daemon:
     can:         {policy: fifo,  priority: 80, cpu: 1}
     lidar:       {policy: fifo,  priority: 70, cpu: 2}
     camera:      {policy: fifo,  priority: 65, cpu: 3}
+    lidar_frontend: {policy: other, nice: 0, cpu: -1}   # odometry + ground, per scan (compute)
     calibration: {policy: other, nice: 5,     cpu: -1}
   memory:
     lock: true                        # mlockall(MCL_CURRENT|MCL_FUTURE) after allocating pools
   rings:
-    scan_slots: 4                     # preallocated LidarScan slots (LiDAR thread -> calibration)
-    frame_slots: 8                    # preallocated camera frame slots
+    scan_slots: 4                     # preallocated LidarScan slots (LiDAR receive thread -> LiDAR front end)
+    frame_slots: 16                   # preallocated camera frame slots (absorb a GP-init run in the calibration thread)
+    sample_slots: 16                  # LiDAR front-end results (front-end thread -> calibration)
     command_slots: 16                 # CAN commands (CAN thread -> calibration)
   health:
     lidar_timeout_ms: 300             # no scan for this long -> LidarAlive = 0

@@ -15,7 +15,8 @@ class CalibrationEngine {
  public:
   virtual ~CalibrationEngine() = default;
   virtual const char* name() const = 0;
-  virtual void add_scan(const LidarScan& scan) = 0;
+  // One LiDAR front-end result per scan (the daemon runs the front end in its own thread).
+  virtual void add_lidar_sample(const LidarGroundSample& sample) = 0;
   virtual void add_frame(const CameraFrame& frame) = 0;
   virtual void step() = 0;     // deferred work (GP-init / refinement) when conditions hold
   virtual void finish() = 0;   // end of data: conclude

@@ -10,7 +10,7 @@ class CalibratorEngine : public CalibrationEngine {
   CalibratorEngine(const CalibratorConfig& config, const CameraIntrinsics& intrinsics)
       : config_(config), calibrator_(config, intrinsics) {}
   const char* name() const override { return "calibrator"; }
-  void add_scan(const LidarScan& scan) override { calibrator_.add_scan(scan); }
+  void add_lidar_sample(const LidarGroundSample& sample) override { calibrator_.add_lidar_sample(sample); }
   void add_frame(const CameraFrame& frame) override { calibrator_.add_frame(frame); }
   void step() override { calibrator_.step(); }
   void finish() override { calibrator_.finish(); }

@@ -2,6 +2,7 @@
 
 #include "drivers/io/result_file.hpp"
 #include "firmware_host/health_monitor.hpp"
+#include "firmware_host/lidar_frontend_stage.hpp"
 #include "firmware_host/state_machine.hpp"
 #include "rt/mailbox.hpp"
 #include "rt/monotonic_time.hpp"
@@ -75,18 +76,22 @@ struct Daemon::Impl {
 
   rt::PoolChannel<ScanSlot> scans;
   rt::PoolChannel<FrameSlot> frames;
+  rt::PoolChannel<SampleSlot> samples;   // LiDAR front-end thread -> calibration thread
   rt::SpscRing<Command> commands;
   rt::Mailbox<StatusSnapshot> mailbox;
   StageCounters lidar_counters, camera_counters;
+  FrontendCounters frontend_counters;
+  std::atomic<bool> frontend_ended{false};  // the LiDAR source ended and every scan was processed
   CanReporterCounters can_counters;
   std::atomic<bool> rt_degraded{false};
-  std::atomic<bool> stop_sensors{false}, stop_calibration{false}, stop_can{false};
+  std::atomic<bool> stop_sensors{false}, stop_frontend{false}, stop_calibration{false}, stop_can{false};
   std::atomic<bool> concluded{false};
   std::atomic<bool> persisted{false};
   std::atomic<int> final_state{0};
 
   CalibrationStore store;
   StoreLoadReport loaded;
+  std::unique_ptr<LidarFrontendStage> frontend;  // built at start-up with all its memory
 
   Impl(const DaemonConfig& c, std::unique_ptr<drivers::can::CanBus> b, std::unique_ptr<LidarSource> l,
        std::unique_ptr<CameraSource> cam, std::unique_ptr<CalibrationEngine> e, std::ostream& out)
@@ -103,8 +108,15 @@ struct Daemon::Impl {
                  if (c.camera_width > 0 && c.camera_height > 0)
                    s.frame.image.create(c.camera_height, c.camera_width, c.camera_gray ? CV_8UC1 : CV_8UC3);
                }),
+        samples(static_cast<std::size_t>(c.sample_slots), [&](SampleSlot& s) { reserve_sample(pipeline_config(), &s); }),
         commands(rt::next_power_of_two(static_cast<std::size_t>(c.command_slots))),
-        store(c.state_dir) {}
+        store(c.state_dir) {
+    if (lidar) frontend = std::make_unique<LidarFrontendStage>(scans, samples, gpinit::LidarFrontendConfig{},
+                                                               pipeline_config(), frontend_counters);
+  }
+
+  // The pipeline caps the LiDAR samples are sized for (the calibrator's defaults).
+  static CalibratorPipelineConfig pipeline_config() { return CalibratorConfig{}.pipeline; }
 
   void say(const std::string& line) {
     std::lock_guard<std::mutex> lock(log_mutex);
@@ -131,13 +143,40 @@ struct Daemon::Impl {
       return;
     }
     SensorStage<Source, Slot> stage(*source, channel, counters);
+    const std::int64_t idle_end_ns = static_cast<std::int64_t>(config.end_when_idle_ms) * 1'000'000;
+    std::int64_t last_item_ns = -1;
     while (!stop_sensors.load(std::memory_order_acquire)) {
-      if (stage.iterate(100'000'000) == PollResult::kEnd) break;
+      const PollResult r = stage.iterate(100'000'000);
+      if (r == PollResult::kEnd) break;
+      if (idle_end_ns <= 0) continue;
+      const std::int64_t now = rt::monotonic_ns();
+      if (r == PollResult::kData) last_item_ns = now;
+      else if (last_item_ns >= 0 && now - last_item_ns > idle_end_ns) {
+        say(std::string(name) + ": stream silent for " + std::to_string(config.end_when_idle_ms) +
+            " ms: end of the replayed data");
+        counters.ended.set(1);
+        break;
+      }
     }
     try {
       source->close();
     } catch (const std::exception& e) {
       say(std::string(name) + ": close: " + e.what());
+    }
+  }
+
+  // Runs the LiDAR front end on every scan the receive thread completes. Ends when the LiDAR
+  // source has ended and no scan is left (then the calibration thread may finish).
+  void lidar_frontend_thread() {
+    setup_thread("galibr-lidar-fe", config.lidar_frontend_thread);
+    while (!stop_frontend.load(std::memory_order_acquire)) {
+      const bool source_ended = lidar_counters.ended.get() != 0;
+      if (frontend->iterate()) continue;
+      if (source_ended) {  // read before the empty poll: nothing can follow
+        frontend_ended.store(true, std::memory_order_release);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
 
@@ -161,6 +200,8 @@ struct Daemon::Impl {
     bool finished = false;
     std::uint8_t result_counter = have_stored ? 1 : 0;
     std::uint8_t last_command = 0, command_counter = 0;
+    std::uint32_t lidar_generation = 0;  // samples of older odometry generations are ignored
+    std::uint64_t lidar_scans_seen = 0;  // scans the receive thread completed (liveness, rate)
     const bool with_lidar = lidar != nullptr, with_camera = camera != nullptr;
 
     while (!stop_calibration.load(std::memory_order_acquire)) {
@@ -174,6 +215,7 @@ struct Daemon::Impl {
         say(std::string("command ") + drivers::can::to_string(command) + " -> " + to_string(machine.state()));
         if (actions & kActionResetEngine) {
           engine->reset();
+          if (frontend) frontend->request_reset(++lidar_generation);
           finished = false;
           concluded.store(false);
         }
@@ -191,14 +233,16 @@ struct Daemon::Impl {
           have_stored = false;
         }
       }
+      // End-of-data flags are read before draining, so that nothing published before them is missed.
+      const bool lidar_done = !with_lidar || frontend_ended.load(std::memory_order_acquire);
+      const bool camera_done = !with_camera || camera_counters.ended.get() != 0;
       std::uint32_t idx;
-      while (scans.try_receive(&idx)) {
+      while (samples.try_receive(&idx)) {
         worked = true;
-        ScanSlot& s = scans[idx];
-        lidar_mon.on_item(s.host_ns);
-        clock.add_lidar(s.scan.stamp_ns, s.host_ns);
-        if (machine.feeding()) engine->add_scan(s.scan);
-        scans.release(idx);
+        SampleSlot& s = samples[idx];
+        clock.add_lidar(s.scan_stamp_ns, s.host_ns);
+        if (machine.feeding() && s.generation == lidar_generation) engine->add_lidar_sample(s.sample);
+        samples.release(idx);
       }
       while (frames.try_receive(&idx)) {
         worked = true;
@@ -218,8 +262,7 @@ struct Daemon::Impl {
         frames.release(idx);
       }
       if (machine.stepping()) engine->step();
-      const bool sources_done = (with_lidar || with_camera) && (!with_lidar || lidar_counters.ended.get()) &&
-                                (!with_camera || camera_counters.ended.get());
+      const bool sources_done = (with_lidar || with_camera) && lidar_done && camera_done;
       if (sources_done && !finished && machine.feeding()) {
         say("end of data: finishing the calibration");
         engine->finish();
@@ -259,9 +302,13 @@ struct Daemon::Impl {
         concluded.store(true);
       }
 
-      // Health + snapshot.
+      // Health + snapshot. LiDAR liveness and rate are the receive thread's (complete scans), not
+      // the front end's output, which lags by its processing time.
       const std::int64_t now = rt::monotonic_ns();
-      lidar_mon.update(now, scans.dropped() + lidar_counters.source_dropped.get());
+      for (const std::uint64_t completed = lidar_counters.items.get() + scans.dropped(); lidar_scans_seen < completed;
+           ++lidar_scans_seen)
+        lidar_mon.on_item(now);
+      lidar_mon.update(now, scans.dropped() + samples.dropped() + lidar_counters.source_dropped.get());
       camera_mon.update(now, frames.dropped() + camera_counters.source_dropped.get());
       auto& st = snap.status;
       st.state = to_wire(machine.state());
@@ -340,9 +387,11 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const DaemonRunOptions&
   const std::int64_t start = rt::monotonic_ns();
   std::thread can([&] { d.can_thread(); });
   std::thread calib([&] { d.calibration_thread(); });
-  std::thread lidar, camera;
-  if (d.lidar)
+  std::thread lidar, lidar_frontend, camera;
+  if (d.lidar) {
     lidar = std::thread([&] { d.sensor_thread("galibr-lidar", d.config.lidar_thread, d.lidar.get(), d.scans, d.lidar_counters); });
+    lidar_frontend = std::thread([&] { d.lidar_frontend_thread(); });
+  }
   if (d.camera)
     camera = std::thread(
         [&] { d.sensor_thread("galibr-camera", d.config.camera_thread, d.camera.get(), d.frames, d.camera_counters); });
@@ -363,6 +412,8 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const DaemonRunOptions&
   d.stop_sensors.store(true);
   if (lidar.joinable()) lidar.join();
   if (camera.joinable()) camera.join();
+  d.stop_frontend.store(true);
+  if (lidar_frontend.joinable()) lidar_frontend.join();
   d.stop_calibration.store(true);
   calib.join();
   d.stop_can.store(true);
@@ -374,7 +425,12 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const DaemonRunOptions&
   s.commands_accepted = d.can_counters.commands_accepted.get();
   s.scans = d.lidar_counters.items.get();
   s.frames = d.camera_counters.items.get();
-  s.scans_dropped = d.scans.dropped();
+  s.scans_dropped = d.scans.dropped() + d.samples.dropped();
+  s.scans_processed = d.frontend_counters.scans.get();
+  s.frontend_mean_ms = s.scans_processed ? static_cast<double>(d.frontend_counters.busy_ns.get()) / 1e6 /
+                                               static_cast<double>(s.scans_processed)
+                                         : 0;
+  s.frontend_max_ms = static_cast<double>(d.frontend_counters.max_scan_ns.get()) / 1e6;
   s.frames_dropped = d.frames.dropped();
   s.persisted = d.persisted.load();
   return s;

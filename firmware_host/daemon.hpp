@@ -1,10 +1,12 @@
 #pragma once
-// galibrd's runtime: four threads wired by rings and pools.
+// galibrd's runtime: five threads wired by rings and pools.
 //   LiDAR thread  (SCHED_FIFO): LidarSource -> scan pool channel
+//   LiDAR front end (SCHED_OTHER): scans -> core LiDAR front end (deskew, IESKF, TRAVEL, plane,
+//                  window) -> LiDAR sample pool channel
 //   camera thread (SCHED_FIFO): CameraSource -> frame pool channel
-//   calibration   (SCHED_OTHER, nice +5): commands -> state machine; scans/frames -> engine;
-//                  engine.step() (deferred GP-init / refinement); persistence; health;
-//                  status snapshot -> mailbox
+//   calibration   (SCHED_OTHER, nice +5): commands -> state machine; samples/frames -> engine
+//                  (camera tracking + SfM run here); engine.step() (deferred GP-init /
+//                  refinement); persistence; health; status snapshot -> mailbox
 //   CAN thread    (SCHED_FIFO): mailbox -> cyclic frames; received commands -> command ring
 // Threads that cannot get their real-time settings run anyway (reported, RtDegraded flag).
 #include "drivers/can/can_bus.hpp"
@@ -33,7 +35,9 @@ struct DaemonSummary {
   std::uint64_t can_frames_sent = 0;
   std::uint64_t commands_accepted = 0;
   std::uint64_t scans = 0, frames = 0;
-  std::uint64_t scans_dropped = 0, frames_dropped = 0;
+  std::uint64_t scans_dropped = 0, frames_dropped = 0;  // scans: at the scan or the sample channel
+  std::uint64_t scans_processed = 0;                     // by the LiDAR front end
+  double frontend_mean_ms = 0, frontend_max_ms = 0;      // LiDAR front end per scan (wall)
   bool persisted = false;
 };
 

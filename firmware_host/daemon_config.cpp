@@ -142,6 +142,7 @@ DaemonConfig parse_daemon_config(const std::string& text, const std::string& whe
     c.can_thread = r.thread(t, "can", c.can_thread);
     c.lidar_thread = r.thread(t, "lidar", c.lidar_thread);
     c.camera_thread = r.thread(t, "camera", c.camera_thread);
+    c.lidar_frontend_thread = r.thread(t, "lidar_frontend", c.lidar_frontend_thread);
     c.calibration_thread = r.thread(t, "calibration", c.calibration_thread);
   }
   if (const YAML::Node m = r.map(d, "memory", "daemon.memory", false))
@@ -149,6 +150,7 @@ DaemonConfig parse_daemon_config(const std::string& text, const std::string& whe
   if (const YAML::Node rings = r.map(d, "rings", "daemon.rings", false)) {
     c.scan_slots = r.get_int(rings, "scan_slots", "daemon.rings.scan_slots", c.scan_slots, 2, 256);
     c.frame_slots = r.get_int(rings, "frame_slots", "daemon.rings.frame_slots", c.frame_slots, 2, 256);
+    c.sample_slots = r.get_int(rings, "sample_slots", "daemon.rings.sample_slots", c.sample_slots, 2, 256);
     c.command_slots = r.get_int(rings, "command_slots", "daemon.rings.command_slots", c.command_slots, 2, 1024);
   }
   if (const YAML::Node h = r.map(d, "health", "daemon.health", false)) {

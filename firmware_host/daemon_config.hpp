@@ -45,16 +45,22 @@ struct DaemonConfig {
   ThreadSettings can_thread{rt::SchedPolicy::kFifo, 80, 0, -1};
   ThreadSettings lidar_thread{rt::SchedPolicy::kFifo, 70, 0, -1};
   ThreadSettings camera_thread{rt::SchedPolicy::kFifo, 65, 0, -1};
+  // LiDAR front end (odometry, ground): compute, not latency; above the calibration thread.
+  ThreadSettings lidar_frontend_thread{rt::SchedPolicy::kOther, 0, 0, -1};
   ThreadSettings calibration_thread{rt::SchedPolicy::kOther, 0, 5, -1};
   bool lock_memory = false;
   int scan_slots = 4;
-  int frame_slots = 8;
+  int frame_slots = 16;
+  int sample_slots = 16;  // LiDAR front-end results (front-end thread -> calibration)
   int command_slots = 16;
   int lidar_timeout_ms = 300;
   int camera_timeout_ms = 200;
   bool estimate_clock_offset = true;  // time_sync.mode: estimate | none
   double max_offset_jitter_ms = 5;
   double max_abs_offset_ms = 20;
+  // Replay (HIL, --end-when-idle): a stream silent this long after its first item has ended
+  // (0 = live: a silent sensor is a health problem, not the end of the data).
+  int end_when_idle_ms = 0;
 };
 
 // Throws ConfigError naming the file and key.

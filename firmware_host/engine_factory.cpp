@@ -22,7 +22,9 @@ std::unique_ptr<CalibrationEngine> make_engine(const std::string& name, const Ca
     if (intrinsics.fx <= 0 || intrinsics.width <= 0)
       log << "galibrd: warning: no camera intrinsics (camera.intrinsics in the config); the calibrator cannot "
              "use camera frames\n";
-    return make_calibrator_engine(CalibratorConfig{}, intrinsics);
+    CalibratorConfig config;
+    config.pipeline.conclude_online = true;  // live data never ends: conclude when ready
+    return make_calibrator_engine(config, intrinsics);
   }
   return make_idle_engine();
 }

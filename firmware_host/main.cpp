@@ -1,7 +1,7 @@
 // galibrd: the onboard daemon (see firmware_host/daemon.hpp and README "Onboard runtime").
 //   galibrd --config FILE [--lidar udp:HOST:PORT --metadata FILE] [--camera v4l2:/dev/videoN | frames:DIR]
 //           [--can socketcan:IFACE | gs_usb[:SERIAL] | log:FILE | udp:HOST:PORT] [--state-dir DIR]
-//           [--exit-after-seconds S] [--exit-when-done] [--engine calibrator|scripted|idle]
+//           [--exit-after-seconds S] [--exit-when-done] [--end-when-idle S] [--engine calibrator|scripted|idle]
 // Exit codes: 0 clean shutdown, 2 bad configuration/arguments, 3 CAN backend unavailable,
 // 4 sensor source unavailable.
 #include "drivers/can/can_backend.hpp"
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   using namespace galibr;
   CLI::App app{"galibrd: onboard LiDAR-camera calibration daemon"};
   std::string config_path, lidar_spec, metadata, camera_spec, can_spec, state_dir, engine_name = "calibrator";
-  double exit_after = 0;
+  double exit_after = 0, end_when_idle = 0;
   bool exit_when_done = false;
   app.add_option("--config", config_path, "rig configuration YAML (config/*.yaml)")->required();
   app.add_option("--lidar", lidar_spec, "LiDAR source: udp:HOST:PORT (default: lidar.source of the config)");
@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", state_dir, "directory of the persisted calibration");
   app.add_option("--exit-after-seconds", exit_after, "stop after this many seconds (tests)")->check(CLI::NonNegativeNumber);
   app.add_flag("--exit-when-done", exit_when_done, "stop once the calibration has concluded");
+  app.add_option("--end-when-idle", end_when_idle,
+                 "replay (HIL): a sensor stream silent this many seconds after its first item has ended, and the "
+                 "calibration concludes on the data it has (0 = live: streams never end)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--engine", engine_name, "calibrator (default) | scripted (test harness: canned result) | idle")
       ->check(CLI::IsMember({"calibrator", "scripted", "idle"}));
   CLI11_PARSE(app, argc, argv);
@@ -67,6 +71,7 @@ int main(int argc, char** argv) {
   if (!camera_spec.empty()) config.camera_source = camera_spec;
   if (!can_spec.empty()) config.can_backend = can_spec;
   if (!state_dir.empty()) config.state_dir = state_dir;
+  config.end_when_idle_ms = static_cast<int>(end_when_idle * 1000);
   // Sources are only used when given on the command line (the config's are defaults for docs and
   // systemd units which pass them explicitly).
   std::unique_ptr<firmware::LidarSource> lidar;
@@ -117,7 +122,8 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &usage);
   std::cerr << "galibrd: stopped in state " << summary.final_state << "; CAN cycles " << summary.can_ticks
             << ", frames sent " << summary.can_frames_sent << ", commands " << summary.commands_accepted << "; scans "
-            << summary.scans << " (dropped " << summary.scans_dropped << "), frames " << summary.frames << " (dropped "
+            << summary.scans << " (dropped " << summary.scans_dropped << ", front end " << summary.scans_processed
+            << " processed, " << summary.frontend_mean_ms << " ms mean, " << summary.frontend_max_ms << " ms max), frames " << summary.frames << " (dropped "
             << summary.frames_dropped << ")" << (summary.persisted ? "; result persisted" : "") << "\n";
   std::cerr << "galibrd: peak RSS " << static_cast<double>(usage.ru_maxrss) / 1024.0 << " MB\n";
   return 0;

@@ -8,7 +8,7 @@ namespace {
 class IdleEngine : public CalibrationEngine {
  public:
   const char* name() const override { return "idle"; }
-  void add_scan(const LidarScan&) override { state_ = CalibratorState::kCollecting; }
+  void add_lidar_sample(const LidarGroundSample&) override { state_ = CalibratorState::kCollecting; }
   void add_frame(const CameraFrame&) override { state_ = CalibratorState::kCollecting; }
   void step() override {}
   void finish() override {

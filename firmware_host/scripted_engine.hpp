@@ -22,7 +22,7 @@ class ScriptedEngine : public CalibrationEngine {
  public:
   explicit ScriptedEngine(ScriptedEngineConfig config);
   const char* name() const override { return "scripted"; }
-  void add_scan(const LidarScan&) override { feed(); }
+  void add_lidar_sample(const LidarGroundSample&) override { feed(); }
   void add_frame(const CameraFrame&) override { feed(); }
   void step() override;
   void finish() override;

@@ -42,14 +42,6 @@ Isometry3 interpolate(const Isometry3& a, const Isometry3& b, double u) {
   return T;
 }
 
-template <class V>
-void subsample_into(const V& in, std::size_t cap, V* out) {
-  out->clear();
-  if (in.empty()) return;
-  const std::size_t stride = std::max<std::size_t>(1, (in.size() + cap - 1) / cap);
-  for (std::size_t i = 0; i < in.size(); i += stride) out->push_back(in[i]);
-}
-
 }  // namespace
 
 struct Calibrator::Impl {
@@ -89,6 +81,7 @@ struct Calibrator::Impl {
   CalibratorProgress prog;
   CalibrationResult result;
   int ready_at_last_run = 0;
+  std::int64_t stamp_at_last_run = 0;  // newest ready keyframe when GP-init last ran (0 = never)
   int scale_segments = 0;
   int collapses = 0;
   int last_sfm_segment = -1;
@@ -101,7 +94,7 @@ struct Calibrator::Impl {
 
   void reset() {
     sfm = std::make_unique<camera::MonocularSfm>(cfg.sfm, intrinsics);
-    lidar = std::make_unique<gpinit::LidarFrontend>();
+    lidar.reset();  // built on the first add_scan(): callers feeding samples never pay for it
     samples.clear();
     pending.clear();
     ready.clear();
@@ -113,6 +106,7 @@ struct Calibrator::Impl {
     prog.phase = "idle";
     result = {};
     ready_at_last_run = 0;
+    stamp_at_last_run = 0;
     scale_segments = 0;
     collapses = 0;
     last_sfm_segment = -1;
@@ -134,6 +128,7 @@ struct Calibrator::Impl {
       lidar_travel += d.translation().norm();
       lidar_rotation += geometry::so3_log(d.linear()).norm();
     }
+    prog.lidar_window_fill = s.window_fill;
     samples.push_back(std::move(s));
     while (static_cast<int>(samples.size()) > cfg.pipeline.max_lidar_samples) samples.pop_front();
     ++prog.scans;
@@ -387,6 +382,7 @@ struct Calibrator::Impl {
 
   void run_gpinit() {
     ready_at_last_run = static_cast<int>(ready.size());
+    stamp_at_last_run = ready.empty() ? 0 : ready.back().kf.stamp_ns;
     gp_keyframes = build_gp_keyframes();
     const auto& kfs = gp_keyframes;
     int planes = 0;
@@ -474,35 +470,13 @@ struct Calibrator::Impl {
 
   bool stop_after_gpinit() const { return std::string(cfg.stop_after) == "gp-init"; }
 
-  void step() {
-    if (done) return;
-    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
-    move_pending_to_ready(false);
-    const int n = static_cast<int>(ready.size());
-    if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
-      state = CalibratorState::kWaitingForAlignment;
-    if (n >= cfg.pipeline.min_keyframes && n - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
-        state == CalibratorState::kWaitingForAlignment) {
-      run_gpinit();
-      if (have_gp && camera_window_held && result.status == CalibrationStatus::kConverged) {
-        if (stop_after_gpinit()) {
-          state = CalibratorState::kConverged;
-          done = true;
-        } else {
-          state = CalibratorState::kRefining;
-        }
-      }
-    }
-    prog.phase = to_string(state);
+  // Online: GP-init holds and enough refinement keyframes are held (see CalibratorPipelineConfig).
+  bool ready_to_conclude_online() const {
+    return cfg.pipeline.conclude_online && have_gp && camera_window_held && !stop_after_gpinit() &&
+           static_cast<int>(refine_candidates.size()) >= cfg.pipeline.online_refine_keyframes;
   }
 
-  CalibrationResult finish() {
-    if (done) return result;
-    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
-    sfm->flush();
-    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
-    move_pending_to_ready(true);
-    run_gpinit();
+  void conclude() {
     if (have_gp && !stop_after_gpinit()) {
       state = CalibratorState::kRefining;
       run_refinement();
@@ -514,6 +488,45 @@ struct Calibrator::Impl {
     }
     prog.phase = to_string(state);
     done = true;
+  }
+
+  void step() {
+    if (done) return;
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    move_pending_to_ready(false);
+    const int n = static_cast<int>(ready.size());
+    if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
+      state = CalibratorState::kWaitingForAlignment;
+    const bool rerun_due =
+        n - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
+        (stamp_at_last_run == 0 ||
+         static_cast<double>(ready.back().kf.stamp_ns - stamp_at_last_run) >= cfg.pipeline.rerun_every_s * 1e9);
+    if (n >= cfg.pipeline.min_keyframes && rerun_due && state == CalibratorState::kWaitingForAlignment) {
+      run_gpinit();
+      if (have_gp && camera_window_held && result.status == CalibrationStatus::kConverged) {
+        if (stop_after_gpinit()) {
+          state = CalibratorState::kConverged;
+          done = true;
+        } else {
+          state = CalibratorState::kRefining;
+        }
+      }
+    }
+    if (ready_to_conclude_online()) {
+      conclude();
+      return;
+    }
+    prog.phase = to_string(state);
+  }
+
+  CalibrationResult finish() {
+    if (done) return result;
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    sfm->flush();
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    move_pending_to_ready(true);
+    run_gpinit();
+    conclude();
     return result;
   }
 };
@@ -522,33 +535,11 @@ Calibrator::Calibrator(const CalibratorConfig& config, const CameraIntrinsics& i
     : impl_(std::make_unique<Impl>(config, intrinsics)) {}
 Calibrator::~Calibrator() = default;
 
-LidarGroundSample make_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,
-                                    const CalibratorPipelineConfig& config) {
-  LidarGroundSample s;
-  s.stamp_ns = r.odometry.stamp_ns;
-  s.T_world_lidar = r.odometry.T_world_lidar;
-  s.plane_ok = r.plane.valid;
-  s.normal = r.plane.normal;
-  s.d = r.plane.d;
-  const auto& pts = frontend.points();
-  const auto& labels = frontend.labels();
-  std::vector<Eigen::Vector3f> ground, non_ground;
-  if (labels.size() == pts.size()) {
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (labels[i] == lidar::PointLabel::kGround) ground.push_back(pts[i]);
-      else if (labels[i] == lidar::PointLabel::kNonGround) non_ground.push_back(pts[i]);
-    }
-  }
-  subsample_into(ground, static_cast<std::size_t>(config.lidar_ground_points), &s.ground);
-  subsample_into(non_ground, static_cast<std::size_t>(config.refine_points_per_scan), &s.non_ground);
-  return s;
-}
-
 void Calibrator::add_scan(const LidarScan& scan) {
   if (impl_->done) return;
   impl_->touch();
+  if (!impl_->lidar) impl_->lidar = std::make_unique<gpinit::LidarFrontend>();
   const gpinit::LidarFrameResult& r = impl_->lidar->process(scan);
-  impl_->prog.lidar_window_fill = r.window.valid_samples;
   impl_->add_sample(make_lidar_sample(*impl_->lidar, r, impl_->cfg.pipeline));
 }
 

@@ -30,6 +30,7 @@ struct LidarGroundSample {
   bool plane_ok = false;
   Vec3 normal = Vec3::UnitZ();               // ground plane n.x + d = 0, LiDAR frame, n up
   double d = 0;                              // LiDAR height above the plane
+  int window_fill = 0;                       // scans holding in the LiDAR ground window after this one
   std::vector<Eigen::Vector3f> ground;       // ground points (subsampled), LiDAR frame
   std::vector<Eigen::Vector3f> non_ground;   // non-ground points (subsampled), for refinement
 };
@@ -44,6 +45,10 @@ struct LidarFrameResult;
 // its outputs) produces exactly the samples add_scan() would.
 LidarGroundSample make_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,
                                     const CalibratorPipelineConfig& config);
+// The same, into an existing sample: allocates nothing when `out`'s point vectors already hold
+// lidar_ground_points / refine_points_per_scan of capacity (the daemon's preallocated slots).
+void fill_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,
+                       const CalibratorPipelineConfig& config, LidarGroundSample* out);
 
 enum class CalibratorState {
   kIdle,                 // nothing received yet

@@ -20,7 +20,9 @@ struct CalibratorPipelineConfig {
   int min_keyframes = 12;            // ready keyframes (both sensors) before GP-init is tried
   int window_keyframes = 8;          // paper's window: this many consecutive keyframes ...
   double window_max_mean_dot = 0.05; // ... with camera planes and mean |v^c · n^c| below this
-  int rerun_every_keyframes = 10;    // online: re-run GP-init after this many new keyframes
+  int rerun_every_keyframes = 10;    // online: re-run GP-init after this many new keyframes ...
+  double rerun_every_s = 2.0;        // ... and this much data time (bounds the online cost of GP-init
+                                     // when keyframes come fast; finish() always runs it on everything)
   double collapse_ratio = 0.3;       // SfM step vs LiDAR step: |ratio / median - 1| above = collapse
   double min_travel_m = 0.5;         // less LiDAR travel = standing still
   double pure_rotation_rad = 0.17;   // turned at least this much without travelling = pure rotation
@@ -30,6 +32,12 @@ struct CalibratorPipelineConfig {
   int max_refine_keyframes = 16;
   double refine_accumulate_s = 0.3;  // accumulate non-ground scans within ± this of the image
   int refine_points_per_scan = 20000;
+  // Online use (galibrd, `galibr calibrate --online`): data never ends, so conclude as soon as
+  // GP-init holds (both ground windows) and online_refine_keyframes refinement keyframes are held:
+  // refine, then report. Offline (false): GP-init is re-run as data arrives and refinement waits
+  // for finish().
+  bool conclude_online = false;
+  int online_refine_keyframes = 12;
 };
 
 struct CalibratorConfig {

@@ -16,7 +16,7 @@ struct Harness {
   Harness(bool auto_start, ScriptedEngineConfig c) : machine(auto_start), engine(c) {}
   void feed(int n) {
     for (int i = 0; i < n; ++i) {
-      if (machine.feeding()) engine.add_scan(LidarScan{});
+      if (machine.feeding()) engine.add_lidar_sample(LidarGroundSample{});
       if (machine.stepping()) engine.step();
       if (machine.on_engine_state(engine.state())) ++concluded_events;
     }

@@ -62,11 +62,17 @@ void write_trajectory(const galibr::Calibrator& cal, const std::string& path) {
   std::fclose(g);
 }
 
+bool concluded(galibr::CalibratorState s) {
+  return s == galibr::CalibratorState::kConverged || s == galibr::CalibratorState::kNotConverged ||
+         s == galibr::CalibratorState::kFailed;
+}
+
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
-        int max_frames, int progress_every, const std::string& vo) {
+        int max_frames, int progress_every, const std::string& vo, bool online) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
+  cfg.pipeline.conclude_online = online;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
   std::size_t nf = seq->info().frame_count;
@@ -95,6 +101,10 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
     const auto t0 = Clock::now();
     cal.step();
     t_step += seconds(Clock::now() - t0);
+    if (online && concluded(cal.state())) {
+      std::fprintf(stderr, "calibrate: concluded online after %zu scans, %zu frames\n", si, fi);
+      break;
+    }
     if (progress_every > 0 && ++items % progress_every == 0) {
       const auto p = cal.progress();
       std::fprintf(stderr, "  [%s] scans %d frames %d keyframes %d lidar-window %d camera-window %d residual %.2f px\n",
@@ -127,6 +137,7 @@ const bool registered = galibr::tools::register_command(
        auto max_frames = std::make_shared<int>(0);
        auto every = std::make_shared<int>(50);
        auto vo = std::make_shared<std::string>();
+       auto online = std::make_shared<bool>(false);
        app.add_option("dataset", *dataset, "Sequence folder")->required();
        app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
        app.add_option("-o,--output", *out, "Result YAML");
@@ -134,7 +145,9 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--max-frames", *max_frames, "Use at most this many camera frames (0 = all)");
        app.add_option("--progress-every", *every, "Progress line every N inputs (0 = off)");
        app.add_option("--vo", *vo, "Also write the metric camera keyframe trajectory (KITTI pose format)");
-       return [=] { return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo); };
+       app.add_flag("--online", *online,
+                    "Conclude as galibrd does: as soon as GP-init holds and enough refinement keyframes are held");
+       return [=] { return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online); };
      }});
 
 }  // namespace
