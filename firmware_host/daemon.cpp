@@ -201,7 +201,7 @@ struct Daemon::Impl {
     std::uint8_t result_counter = have_stored ? 1 : 0;
     std::uint8_t last_command = 0, command_counter = 0;
     std::uint32_t lidar_generation = 0;  // samples of older odometry generations are ignored
-    std::uint64_t lidar_scans_seen = 0;  // scans the receive thread completed (liveness, rate)
+    std::uint64_t lidar_scans_seen = 0, camera_frames_seen = 0;  // completed by the sensor threads
     const bool with_lidar = lidar != nullptr, with_camera = camera != nullptr;
 
     while (!stop_calibration.load(std::memory_order_acquire)) {
@@ -247,7 +247,6 @@ struct Daemon::Impl {
       while (frames.try_receive(&idx)) {
         worked = true;
         FrameSlot& f = frames[idx];
-        camera_mon.on_item(f.host_ns);
         clock.add_camera(f.frame.stamp_ns, f.host_ns);
         if (machine.feeding()) {
           if (config.estimate_clock_offset && clock.known()) {
@@ -302,12 +301,14 @@ struct Daemon::Impl {
         concluded.store(true);
       }
 
-      // Health + snapshot. LiDAR liveness and rate are the receive thread's (complete scans), not
-      // the front end's output, which lags by its processing time.
+      // Health + snapshot. Liveness and rates are the sensor threads' (complete scans / frames),
+      // not what this thread has consumed, which lags behind the front end and deferred work.
       const std::int64_t now = rt::monotonic_ns();
-      for (const std::uint64_t completed = lidar_counters.items.get() + scans.dropped(); lidar_scans_seen < completed;
-           ++lidar_scans_seen)
+      for (const std::uint64_t n = lidar_counters.items.get() + scans.dropped(); lidar_scans_seen < n; ++lidar_scans_seen)
         lidar_mon.on_item(now);
+      for (const std::uint64_t n = camera_counters.items.get() + frames.dropped(); camera_frames_seen < n;
+           ++camera_frames_seen)
+        camera_mon.on_item(now);
       lidar_mon.update(now, scans.dropped() + samples.dropped() + lidar_counters.source_dropped.get());
       camera_mon.update(now, frames.dropped() + camera_counters.source_dropped.get());
       auto& st = snap.status;
@@ -425,7 +426,8 @@ DaemonSummary Daemon::run(const std::atomic<bool>& stop, const DaemonRunOptions&
   s.commands_accepted = d.can_counters.commands_accepted.get();
   s.scans = d.lidar_counters.items.get();
   s.frames = d.camera_counters.items.get();
-  s.scans_dropped = d.scans.dropped() + d.samples.dropped();
+  s.scans_dropped = d.scans.dropped();
+  s.samples_dropped = d.samples.dropped();
   s.scans_processed = d.frontend_counters.scans.get();
   s.frontend_mean_ms = s.scans_processed ? static_cast<double>(d.frontend_counters.busy_ns.get()) / 1e6 /
                                                static_cast<double>(s.scans_processed)

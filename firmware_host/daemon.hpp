@@ -35,7 +35,8 @@ struct DaemonSummary {
   std::uint64_t can_frames_sent = 0;
   std::uint64_t commands_accepted = 0;
   std::uint64_t scans = 0, frames = 0;
-  std::uint64_t scans_dropped = 0, frames_dropped = 0;  // scans: at the scan or the sample channel
+  std::uint64_t scans_dropped = 0, frames_dropped = 0;  // at the scan / frame channel
+  std::uint64_t samples_dropped = 0;                     // LiDAR samples, at the sample channel
   std::uint64_t scans_processed = 0;                     // by the LiDAR front end
   double frontend_mean_ms = 0, frontend_max_ms = 0;      // LiDAR front end per scan (wall)
   bool persisted = false;

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   std::cerr << "galibrd: stopped in state " << summary.final_state << "; CAN cycles " << summary.can_ticks
             << ", frames sent " << summary.can_frames_sent << ", commands " << summary.commands_accepted << "; scans "
             << summary.scans << " (dropped " << summary.scans_dropped << ", front end " << summary.scans_processed
-            << " processed, " << summary.frontend_mean_ms << " ms mean, " << summary.frontend_max_ms << " ms max), frames " << summary.frames << " (dropped "
+            << " processed, " << summary.frontend_mean_ms << " ms mean, " << summary.frontend_max_ms << " ms max, " << summary.samples_dropped << " samples dropped), frames " << summary.frames << " (dropped "
             << summary.frames_dropped << ")" << (summary.persisted ? "; result persisted" : "") << "\n";
   std::cerr << "galibrd: peak RSS " << static_cast<double>(usage.ru_maxrss) / 1024.0 << " MB\n";
   return 0;

@@ -1,9 +1,12 @@
 // Hardware-in-the-loop replay, end to end, as separate processes on loopback:
-//   galibr sim (quadruped_forest, seed 3, 30 frames) -> TMP/recording
+//   galibr sim (quadruped_forest, seed 1, 120 frames) -> TMP/recording
 //   galibrd --lidar udp:127.0.0.1:PORT --camera frames:TMP/recording --can log:TMP/can.log
-//   galibr replay TMP/recording --to 127.0.0.1:PORT (1x, original timing)
+//           --end-when-idle 2 --exit-when-done
+//   galibr replay TMP/recording --to 127.0.0.1:PORT --rate 0.5 (original timing, half speed)
+//   -> every scan and frame reached the calibrator, peak RSS <= 300 MB
 //   -> CAN log decoded independently (python3 + canmatrix, config/galibr.dbc)
-//   -> the furthest state reached, and the decoded extrinsic vs the offline `galibr calibrate`.
+//   -> the concluded state + reason on CAN and the daemon's extrinsic (GP-init, and the CAN result
+//      when converged) equal the offline `galibr calibrate --online` of the same recording.
 // Every wait is bounded. Skips (with the reason) when a prerequisite binary/feature is absent;
 // a landed piece that fails (sim, replay, daemon) fails the test.
 #include "tests/test_process.hpp"
@@ -85,8 +88,9 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   if (run({galibr.string(), "replay", "--help"}, tmp / "replay_help.txt", std::chrono::seconds(30)) != 0)
     GTEST_SKIP() << "`galibr replay` not available";
 
-  // 1. Simulated recording.
-  ASSERT_EQ(run({galibr.string(), "sim", "--preset", "quadruped_forest", "--seed", "3", "--frames", "30", "--out",
+  // 1. Simulated recording: the demo's quadruped in a forest, long enough for GP-init.
+  const std::string frames_arg = "120";
+  ASSERT_EQ(run({galibr.string(), "sim", "--preset", "quadruped_forest", "--seed", "1", "--frames", frames_arg, "--out",
                  tmp.string(), "--no-kitti"},
                 tmp / "sim.txt", std::chrono::seconds(600)),
             0)
@@ -95,7 +99,8 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   ASSERT_TRUE(fs::exists(rec / "lidar.pcap") && fs::exists(rec / "lidar.json") && fs::exists(rec / "frames"))
       << slurp(tmp / "sim.txt");
 
-  // 2. The daemon, on the quadruped rig config with camera stamps already on the LiDAR clock.
+  // 2. The daemon, on the quadruped rig config with camera stamps already on the LiDAR clock. The
+  //    replay's end is the end of the data (--end-when-idle): the daemon then concludes on what it has.
   std::string cfg = slurp(fs::path(GALIBR_SOURCE_DIR) / "config/quadruped_os0_d435i.yaml");
   if (const auto at = cfg.find("mode: estimate"); at != std::string::npos) cfg.replace(at, 14, "mode: none    ");
   std::ofstream(tmp / "rig.yaml") << cfg;
@@ -103,47 +108,69 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   const Child daemon = spawn({galibrd.string(), "--config", (tmp / "rig.yaml").string(), "--lidar",
                               "udp:127.0.0.1:" + std::to_string(port), "--metadata", (rec / "lidar.json").string(),
                               "--camera", "frames:" + rec.string(), "--can", "log:" + (tmp / "can.log").string(),
-                              "--state-dir", (tmp / "state").string(), "--exit-when-done", "--exit-after-seconds",
-                              "90"},
+                              "--state-dir", (tmp / "state").string(), "--exit-when-done", "--end-when-idle", "2",
+                              "--exit-after-seconds", "180"},
                              tmp / "galibrd.txt");
   // Bounded wait until galibrd has started its sensors (it writes CAN status from the start).
   for (int i = 0; i < 100 && !fs::exists(tmp / "can.log"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // sources opened
 
-  // 3. Replay at 1x.
+  // 3. Replay at half speed: this test checks that the daemon reaches the offline result from the
+  //    same data, on a shared CI machine; whether it keeps up at 1x is a figure, measured by
+  //    tools/hil_realtime.sh on a quiet machine (README "Onboard runtime").
   const int replay_rc = run({galibr.string(), "replay", rec.string(), "--to", "127.0.0.1:" + std::to_string(port),
-                             "--rate", "1", "--quiet"},
+                             "--rate", "0.5", "--quiet"},
                             tmp / "replay.txt", std::chrono::seconds(300));
   EXPECT_EQ(replay_rc, 0) << slurp(tmp / "replay.txt");
   EXPECT_TRUE(contains(tmp / "replay.txt", "0 send errors")) << slurp(tmp / "replay.txt");
   std::printf("%s", slurp(tmp / "replay.txt").c_str());
 
   // 4. Let the daemon conclude (bounded), then stop it.
-  const galibr::test::ChildExit daemon_exit = galibr::test::wait_child(daemon, std::chrono::seconds(120));
+  const galibr::test::ChildExit daemon_exit = galibr::test::wait_child(daemon, std::chrono::seconds(150));
   const int daemon_rc = daemon_exit.code;
-  std::printf("galibrd exit %d:\n%s\n", daemon_rc, slurp(tmp / "galibrd.txt").c_str());
+  const std::string daemon_log = slurp(tmp / "galibrd.txt");
+  std::printf("galibrd exit %d:\n%s\n", daemon_rc, daemon_log.c_str());
+  EXPECT_EQ(daemon_rc, 0);
   // Peak resident memory of the daemon on the quadruped config (memory locked) while it ran the
   // whole pipeline on the replayed stream; the onboard issue's goal is <= 300 MB.
   std::printf("[ figure ] galibrd peak RSS during the replay: %.1f MB\n", daemon_exit.peak_rss_kb / 1024.0);
   EXPECT_GT(daemon_exit.peak_rss_kb, 0);
   EXPECT_LT(daemon_exit.peak_rss_kb, 300 * 1024);
-  ASSERT_TRUE(fs::exists(tmp / "can.log")) << slurp(tmp / "galibrd.txt");
+  // Every scan and frame reached the calibrator (at half speed nothing may be dropped), so the
+  // comparison with the offline run below is on the same data.
+  unsigned long scans = 0, scans_dropped = 0, processed = 0, samples_dropped = 0, frames = 0, frames_dropped = 0;
+  double mean_ms = 0, max_ms = 0;
+  if (const auto at = daemon_log.find("; scans "); at != std::string::npos)
+    std::sscanf(daemon_log.c_str() + at, "; scans %lu (dropped %lu, front end %lu processed, %lf ms mean, %lf ms max, %lu",
+                &scans, &scans_dropped, &processed, &mean_ms, &max_ms, &samples_dropped);
+  if (const auto at = daemon_log.find("), frames "); at != std::string::npos)
+    std::sscanf(daemon_log.c_str() + at, "), frames %lu (dropped %lu", &frames, &frames_dropped);
+  std::printf("[ figure ] HIL 0.5x: %lu scans (%lu dropped), front end %lu processed (%.1f ms mean, %.1f ms max, "
+              "%lu samples dropped), %lu frames (%lu dropped)\n",
+              scans, scans_dropped, processed, mean_ms, max_ms, samples_dropped, frames, frames_dropped);
+  EXPECT_EQ(scans + scans_dropped, 120u);
+  EXPECT_EQ(scans_dropped, 0u);
+  EXPECT_EQ(processed, scans);
+  EXPECT_EQ(samples_dropped, 0u);
+  EXPECT_EQ(frames_dropped, 0u);
+  ASSERT_TRUE(fs::exists(tmp / "can.log")) << daemon_log;
 
   // 5. Independent decode of the CAN log.
   std::string why;
-  const auto frames = decode_can(tmp / "can.log", &why);
-  if (frames.empty() && why.find("canmatrix") != std::string::npos) GTEST_SKIP() << why;
-  ASSERT_FALSE(frames.empty()) << why;
-  int furthest = 0, last_state = -1;
+  const auto can_frames = decode_can(tmp / "can.log", &why);
+  if (can_frames.empty() && why.find("canmatrix") != std::string::npos) GTEST_SKIP() << why;
+  ASSERT_FALSE(can_frames.empty()) << why;
+  int furthest = 0, last_state = -1, last_reason = -1;
   bool lidar_alive = false, camera_alive = false, crc_ok = true;
   std::map<std::string, nlohmann::json> last_result;
-  for (const auto& f : frames) {
+  for (const auto& f : can_frames) {
     if (!f.contains("name")) continue;
     crc_ok = crc_ok && f.value("crc_ok", false);
     const std::string name = f["name"];
     const auto& s = f["raw"];
     if (name == "GALIBR_STATUS") {
       last_state = s["State"].get<int>();
+      last_reason = s["ReasonCode"].get<int>();
       if (last_state <= 6) furthest = std::max(furthest, last_state);
       lidar_alive = lidar_alive || s["LidarAlive"].get<int>() == 1;
       camera_alive = camera_alive || s["CameraAlive"].get<int>() == 1;
@@ -151,27 +178,68 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
       last_result[name] = f["signals"];
     }
   }
-  std::printf("[ figure ] HIL: furthest state %s, last %s, lidar alive %d, camera alive %d\n", kStates[furthest],
-              last_state >= 0 && last_state < 8 ? kStates[last_state] : "SNA", lidar_alive, camera_alive);
+  std::printf("[ figure ] HIL: furthest state %s, last %s (reason %d), lidar alive %d, camera alive %d\n",
+              kStates[furthest], last_state >= 0 && last_state < 8 ? kStates[last_state] : "SNA", last_reason,
+              lidar_alive, camera_alive);
   EXPECT_TRUE(crc_ok);
   EXPECT_TRUE(lidar_alive) << "the UDP LiDAR source never delivered scans";
   EXPECT_TRUE(camera_alive) << "the frames: source never released a frame (LiDAR clock not advancing?)";
-  EXPECT_GE(furthest, 1) << "the daemon never started collecting";
 
-  if (last_result.size() < 2) {
-    std::printf("no valid result on CAN (state %s): extrinsic comparison not possible with the landed pipeline\n",
-                kStates[furthest]);
-    return;
-  }
-  // 6. Offline calibration on the same recording; the decoded extrinsic must match it.
-  ASSERT_EQ(run({galibr.string(), "calibrate", rec.string(), "-o", (tmp / "offline.yaml").string()},
+  // 6. Offline calibration of the same recording with the daemon's policy (--online); the daemon
+  //    must reach the same conclusion (state + reason on CAN) and the same extrinsic.
+  ASSERT_EQ(run({galibr.string(), "calibrate", rec.string(), "--online", "-o", (tmp / "offline.yaml").string()},
                 tmp / "calibrate.txt", std::chrono::seconds(600)),
             0)
       << slurp(tmp / "calibrate.txt");
-  const YAML::Node y = YAML::LoadFile((tmp / "offline.yaml").string());
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) T(r, c) = y["T_camera_lidar"][r][c].as<double>();
+  std::printf("%s", slurp(tmp / "calibrate.txt").c_str());
+  const YAML::Node off = YAML::LoadFile((tmp / "offline.yaml").string());
+  const std::string status = off["status"].as<std::string>();
+  const int expected_state = status == "converged" ? 4 : status == "not_converged" ? 5 : 6;
+  EXPECT_EQ(last_state, expected_state) << "offline: " << status << " (" << off["reason"].as<std::string>() << ")";
+  EXPECT_EQ(last_reason, off["reason_code"].as<int>()) << off["reason"].as<std::string>();
+
+  const auto matrix = [](const YAML::Node& n) {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) T(r, c) = n[r][c].as<double>();
+    return T;
+  };
+  const auto compare = [](const char* what, const Eigen::Vector3d& t, const Eigen::Matrix3d& R, const Eigen::Matrix4d& T,
+                          double max_dt_m, double max_dr_deg) {
+    const double dt = (t - T.topRightCorner<3, 1>()).norm();
+    const double dr = Eigen::AngleAxisd(R.transpose() * T.topLeftCorner<3, 3>()).angle() * 180 / M_PI;
+    std::printf("[ figure ] HIL vs offline, %s: |dt| = %.4f m, angle %.3f deg (allowed %.3f m, %.2f deg)\n", what, dt,
+                dr, max_dt_m, max_dr_deg);
+    EXPECT_LT(dt, max_dt_m) << what;
+    EXPECT_LT(dr, max_dr_deg) << what;
+  };
+  // Same data, same pipeline: a converged result must agree to 1 cm / 0.2 deg. A not-converged
+  // GP-init may be poorly determined (that is why it did not converge); it must agree within its
+  // own reported spread (3 sigma of the offline run).
+  const auto sigma = [&](const char* key) { return off["sigma"][key].as<double>(); };
+  const double spread_m = 3 * std::sqrt(std::pow(sigma("x_m"), 2) + std::pow(sigma("y_m"), 2) + std::pow(sigma("z_m"), 2));
+  const double spread_deg = 3 * 180 / M_PI *
+                            std::sqrt(std::pow(sigma("roll_rad"), 2) + std::pow(sigma("pitch_rad"), 2) +
+                                      std::pow(sigma("yaw_rad"), 2));
+  // The daemon's own record of its concluded attempt (every attempt, converged or not).
+  const fs::path attempt = tmp / "state" / "last_attempt.yaml";
+  ASSERT_TRUE(fs::exists(attempt)) << daemon_log;
+  const YAML::Node mine = YAML::LoadFile(attempt.string());
+  EXPECT_EQ(mine["status"].as<std::string>(), status);
+  if (off["T_camera_lidar_init"] && mine["T_camera_lidar_init"]) {
+    const Eigen::Matrix4d T = matrix(mine["T_camera_lidar_init"]);
+    if (status == "converged")
+      compare("GP-init", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(), matrix(off["T_camera_lidar_init"]), 0.01, 0.2);
+    else
+      compare("GP-init (not converged)", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(),
+              matrix(off["T_camera_lidar_init"]), std::max(0.01, spread_m), std::max(0.2, spread_deg));
+  }
+  if (status != "converged") {
+    EXPECT_TRUE(last_result.empty()) << "a not-converged calibration must not be reported on CAN";
+    if (!::testing::Test::HasFailure()) fs::remove_all(tmp);
+    return;
+  }
+  ASSERT_EQ(last_result.size(), 2u) << "converged, but no valid result on CAN";
   const auto& tr = last_result["GALIBR_RESULT_TRANS"];
   const auto& rot = last_result["GALIBR_RESULT_ROT"];
   const Eigen::Vector3d t_can(tr["TransX"].get<double>(), tr["TransY"].get<double>(), tr["TransZ"].get<double>());
@@ -180,11 +248,6 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
                                  Eigen::AngleAxisd(rot["Pitch"].get<double>() * d2r, Eigen::Vector3d::UnitY()) *
                                  Eigen::AngleAxisd(rot["Yaw"].get<double>() * d2r, Eigen::Vector3d::UnitZ()))
                                     .toRotationMatrix();
-  const Eigen::Matrix3d R_off = T.topLeftCorner<3, 3>();
-  const double dt = (t_can - T.topRightCorner<3, 1>()).norm();
-  const double dr = Eigen::AngleAxisd(R_can.transpose() * R_off).angle() / d2r;
-  std::printf("[ figure ] HIL vs offline: |dt| = %.4f m, angle %.3f deg\n", dt, dr);
-  EXPECT_LT(dt, 0.01);
-  EXPECT_LT(dr, 0.2);
-  fs::remove_all(tmp);
+  compare("CAN result", t_can, R_can, matrix(off["T_camera_lidar"]), 0.01, 0.2);
+  if (!::testing::Test::HasFailure()) fs::remove_all(tmp);
 }
