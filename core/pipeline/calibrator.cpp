@@ -473,7 +473,8 @@ struct Calibrator::Impl {
   // Online: GP-init holds and enough refinement keyframes are held (see CalibratorPipelineConfig).
   bool ready_to_conclude_online() const {
     return cfg.pipeline.conclude_online && have_gp && camera_window_held && !stop_after_gpinit() &&
-           static_cast<int>(refine_candidates.size()) >= cfg.pipeline.online_refine_keyframes;
+           static_cast<int>(refine_candidates.size()) >= cfg.pipeline.online_refine_keyframes &&
+           lidar_travel >= cfg.pipeline.online_min_travel_m;
   }
 
   void conclude() {

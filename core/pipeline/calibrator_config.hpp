@@ -33,11 +33,13 @@ struct CalibratorPipelineConfig {
   double refine_accumulate_s = 0.3;  // accumulate non-ground scans within ± this of the image
   int refine_points_per_scan = 20000;
   // Online use (galibrd, `galibr calibrate --online`): data never ends, so conclude as soon as
-  // GP-init holds (both ground windows) and online_refine_keyframes refinement keyframes are held:
-  // refine, then report. Offline (false): GP-init is re-run as data arrives and refinement waits
-  // for finish().
+  // GP-init holds (both ground windows), online_refine_keyframes refinement keyframes are held and
+  // the LiDAR has travelled online_min_travel_m (the held keyframes are spread over the whole
+  // history, so travel is what gives them different views): refine, then report. Offline (false):
+  // GP-init is re-run as data arrives and refinement waits for finish().
   bool conclude_online = false;
   int online_refine_keyframes = 12;
+  double online_min_travel_m = 10.0;
 };
 
 struct CalibratorConfig {
