@@ -111,6 +111,33 @@ void IeskfOdometry::choose_voxel_size() {
   map_.clear(voxel_);
 }
 
+void IeskfOdometry::choose_line_spacing() {
+  // Elevation step between the sensor's scan lines, from the raw points of the first scan: their
+  // elevations (sensor frame, beyond 5 m where beam-origin offsets do not blur them) cluster on the
+  // lines; the median of the gaps above 0.05 deg between sorted elevations is the line spacing.
+  line_spacing_ = geometry::deg2rad(config_.line_spacing_deg);
+  if (config_.line_spacing_deg > 0 || !(config_.plane_min_line_span > 0)) return;
+  range_scratch_.clear();
+  const std::size_t stride = std::max<std::size_t>(1, raw_.size() / 50000);
+  for (std::size_t i = 0; i < raw_.size(); i += stride) {
+    const float r = raw_[i].norm();
+    if (r > 5.0f) range_scratch_.push_back(std::asin(std::clamp(raw_[i].z() / r, -1.0f, 1.0f)));
+  }
+  std::sort(range_scratch_.begin(), range_scratch_.end());
+  const float min_gap = static_cast<float>(geometry::deg2rad(0.05));
+  std::size_t gaps = 0;
+  for (std::size_t i = 1; i < range_scratch_.size(); ++i) {
+    const float g = range_scratch_[i] - range_scratch_[i - 1];
+    if (g > min_gap) range_scratch_[gaps++] = g;  // gaps++ < i: overwrites values already read
+  }
+  line_spacing_ = 0;
+  if (gaps < 3) return;  // not a multi-line spinning sensor: no line test
+  range_scratch_.resize(gaps);
+  auto mid = range_scratch_.begin() + static_cast<std::ptrdiff_t>(gaps / 2);
+  std::nth_element(range_scratch_.begin(), mid, range_scratch_.end());
+  line_spacing_ = *mid;
+}
+
 void IeskfOdometry::propagate(double dt) {
   const Vec3 wdt = w_ * dt;
   Mat12 F = Mat12::Identity();
@@ -144,6 +171,7 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
   const double nd = config_.neighbour_max_dist > 0 ? config_.neighbour_max_dist : 2.0 * voxel_;
   const float max_d2 = static_cast<float>(nd * nd);
   const float plane_err = static_cast<float>(config_.plane_max_error);
+  const float min_span = static_cast<float>(config_.plane_min_line_span * line_spacing_);
   Eigen::Vector3f nb[8];
   float nd2[8];
   int matched = 0;
@@ -172,6 +200,22 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
     es.computeDirect(C);
     const Eigen::Vector3f ev = es.eigenvalues();
     if (!(ev(1) > 4.0f * ev(0)) || ev(1) < 1e-4f) continue;  // line-like or point-like support
+    if (min_span > 0.0f) {
+      // The support must span more than one scan line of the sensor (elevation, seen from the
+      // current sensor origin): points of a single line lie in that line's cone, and on a crease or
+      // a curved surface their PCA "plane" is the cone's tangent plane, which moves with the sensor.
+      const Eigen::Vector3f dv = mean - pf;
+      const float D = dv.norm();
+      const Eigen::Vector3f ua = Rf.col(2).cross(dv).normalized();
+      const Eigen::Vector3f ue = (dv / D).cross(ua);
+      float lo = std::numeric_limits<float>::max(), hi = -lo;
+      for (int j = 0; j < k; ++j) {
+        const float b = ue.dot(nb[j] - mean);
+        lo = std::min(lo, b);
+        hi = std::max(hi, b);
+      }
+      if (hi - lo < min_span * D) continue;
+    }
     const Eigen::Vector3f n = es.eigenvectors().col(0).normalized();
     const float d = -n.dot(mean);
     bool planar = true;
@@ -351,6 +395,7 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
   result_.first_scan = !initialised_;
   if (!initialised_) {
     choose_voxel_size();
+    choose_line_spacing();
     P_.setZero();
     P_.block<3, 3>(0, 0) = Mat3::Identity() * 1e-8;
     P_.block<3, 3>(3, 3) = Mat3::Identity() * 1e-8;
@@ -358,6 +403,7 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
     P_.block<3, 3>(9, 9) = Mat3::Identity() * config_.init_rate_sigma * config_.init_rate_sigma;
   }
   result_.voxel_size = voxel_;
+  result_.line_spacing_deg = geometry::rad2deg(line_spacing_);
 
   // Source points: voxel downsample of the raw points, stride-capped.
   downsampler_.run(raw_.data(), raw_.size(), config_.source_voxel_factor * voxel_, source_);

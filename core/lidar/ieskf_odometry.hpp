@@ -45,6 +45,15 @@ struct OdometryConfig {
   // Association and residuals.
   int plane_neighbours = 5;          // k nearest map points for a plane
   double plane_max_error = 0.1;      // m, every neighbour must lie this close to its plane
+  // A plane's neighbours must span at least this fraction of the sensor's scan-line spacing in
+  // elevation (seen from the sensor). Points of one scan line lie in its cone: on a crease (wall
+  // corner, wall base) or a curved surface (trunk, rock, rough ground at grazing incidence) their PCA
+  // plane is the cone's tangent plane, not the surface, and it moves with the sensor: a bias, which
+  // made low-mounted wide-FoV sensors drift in pitch. 0 = off.
+  double plane_min_line_span = 0.5;
+  // Scan-line spacing in elevation (deg); 0 = measured on the first scan (median gap > 0.05 deg
+  // between the sorted elevations of its points beyond 5 m; no test when fewer than 3 lines).
+  double line_spacing_deg = 0.0;
   double neighbour_max_dist = 0.0;   // m, gate on the k-th neighbour; 0 = 2 * voxel_size
   double robust_scale = 0.1;         // m, Cauchy kernel scale on point-to-plane residuals
   // A re-association (after a converged step) searches the neighbours of a point again only when it
@@ -96,6 +105,7 @@ struct OdometryResult {
   int source_points = 0;    // registered
   int matched_points = 0;   // with a valid plane at the last association
   double voxel_size = 0;
+  double line_spacing_deg = 0;  // elevation step between scan lines used by the plane test (0: off)
   double scale_m = 0;       // rotation scale of the degeneracy analysis
   std::array<double, 6> information{};  // eigenvalues of the pose information (ascending)
   int weak_count = 0;
@@ -128,6 +138,7 @@ class IeskfOdometry {
 
   void load_points(const LidarScan& scan);
   void choose_voxel_size();
+  void choose_line_spacing();
   void propagate(double dt);
   int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
   void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
@@ -144,6 +155,7 @@ class IeskfOdometry {
   int updates_ = 0;  // map rebuilt from the second (deskewed) scan
   std::int64_t last_stamp_ns_ = 0;
   double voxel_ = 0;
+  double line_spacing_ = 0;  // rad
 
   // State.
   Mat3 R_ = Mat3::Identity();

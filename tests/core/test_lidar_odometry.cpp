@@ -86,6 +86,34 @@ TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
   EXPECT_NEAR(run.results.back().angular_velocity.z(), rate, deg2rad(3.0));
 }
 
+// A wide-FoV sensor (64 lines, -45..+45 deg) low above the ground (0.5 m), no gait: its upward lines
+// meet the yard's walls and corners far away, where one scan line's points bend over a crease and
+// their PCA plane is the line's cone, not the surface. Such planes moved with the sensor and drifted
+// the pitch by 1.1 deg over 3.1 m (0.35 deg/m); plane supports must now span two scan lines.
+TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
+  const test::Scene scene = test::make_yard_scene(5);
+  test::SpinningLidar lidar;
+  lidar.rings = 64;
+  lidar.min_elevation_deg = -45;
+  lidar.max_elevation_deg = 45;
+  lidar.range_noise = 0.01;
+  const double v = 0.8;
+  const test::PoseFn pose = [&](double t) {
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(v * t, 0.0, 0.5);
+    T.linear() = geometry::rpy_to_rotation(Vec3(0, 0, 0.02 * t));
+    return T;
+  };
+  const OdoRun run = run_synthetic(scene, lidar, pose, 40, {});
+  const Isometry3 err = run.truth.back().inverse() * run.est.back();
+  const double dist = run.truth.back().translation().norm();
+  EXPECT_GT(dist, 3.0);
+  // The scan-line spacing is measured from the first scan: 90 / 63 deg.
+  EXPECT_NEAR(run.results.back().line_spacing_deg, 90.0 / 63.0, 0.05);
+  EXPECT_LT(err.translation().norm(), 0.01 * dist) << err.translation().transpose();
+  EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.01 * dist + 0.05);  // 0.01 deg/m + 0.05 deg
+}
+
 // DISABLED: diverges on this synthetic gait (2 deg / 2 Hz wobble, 0.5 m high sensor) - open issue,
 // see README "What is left".
 TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
