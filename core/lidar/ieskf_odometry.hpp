@@ -49,8 +49,12 @@ struct OdometryConfig {
   // elevation (seen from the sensor). Points of one scan line lie in its cone: on a crease (wall
   // corner, wall base) or a curved surface (trunk, rock, rough ground at grazing incidence) their PCA
   // plane is the cone's tangent plane, not the surface, and it moves with the sensor: a bias, which
-  // made low-mounted wide-FoV sensors drift in pitch. 0 = off.
-  double plane_min_line_span = 0.5;
+  // made low-mounted wide-FoV sensors drift in pitch. 0 = off. Off by default for now: with it on,
+  // car scenes lose their far single-line ground, and the degeneracy test (relative to the mean
+  // eigenvalue, rotation scaled by the RMS range) then flags roll/pitch on most car_urban scans, so
+  // the ground window rarely holds (sim car_urban seed 1: 7 of 60 scans instead of 23). 0.5 is the
+  // value measured in README "LiDAR GP-init".
+  double plane_min_line_span = 0.0;
   // Scan-line spacing in elevation (deg); 0 = measured on the first scan (median gap > 0.05 deg
   // between the sorted elevations of its points beyond 5 m; no test when fewer than 3 lines).
   double line_spacing_deg = 0.0;

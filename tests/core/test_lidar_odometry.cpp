@@ -89,7 +89,8 @@ TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
 // A wide-FoV sensor (64 lines, -45..+45 deg) low above the ground (0.5 m), no gait: its upward lines
 // meet the yard's walls and corners far away, where one scan line's points bend over a crease and
 // their PCA plane is the line's cone, not the surface. Such planes moved with the sensor and drifted
-// the pitch by 1.1 deg over 3.1 m (0.35 deg/m); plane supports must now span two scan lines.
+// the pitch by 1.1 deg over 3.1 m (0.35 deg/m); with plane_min_line_span the supports must span two
+// scan lines (off by default, see OdometryConfig).
 TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
   const test::Scene scene = test::make_yard_scene(5);
   test::SpinningLidar lidar;
@@ -104,7 +105,9 @@ TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
     T.linear() = geometry::rpy_to_rotation(Vec3(0, 0, 0.02 * t));
     return T;
   };
-  const OdoRun run = run_synthetic(scene, lidar, pose, 40, {});
+  lidar::OdometryConfig cfg;
+  cfg.plane_min_line_span = 0.5;
+  const OdoRun run = run_synthetic(scene, lidar, pose, 40, cfg);
   const Isometry3 err = run.truth.back().inverse() * run.est.back();
   const double dist = run.truth.back().translation().norm();
   EXPECT_GT(dist, 3.0);
