@@ -25,6 +25,7 @@ struct OdometryArgs {
   std::string reference;
   int max_scans = -1;
   double voxel = 0;
+  double line_span = 0;
   double rate = 10.0;
   bool quiet = false;
 };
@@ -38,6 +39,7 @@ int run_odometry(const OdometryArgs& a) {
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
+  cfg.plane_min_line_span = a.line_span;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
   std::vector<double> ms;
@@ -93,6 +95,10 @@ static const bool registered = register_command({
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
+      app.add_option("--line-span", a->line_span,
+                     "plane supports must span this fraction of the scan-line spacing (0 = off, "
+                     "OdometryConfig::plane_min_line_span)")
+          ->check(CLI::Range(0.0, 4.0));
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
       return [a] { return run_odometry(*a); };
