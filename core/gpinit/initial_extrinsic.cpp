@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace galibr::gpinit {
 
@@ -121,6 +122,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     RelativeMotion m;
     bool kept = true;
     double sigma_m = 0.01;
+    int k = 0;  // index of the interval's first keyframe
   };
   std::vector<Motion> motions;
   for (int k = 0; k + 1 < n; ++k) {
@@ -131,6 +133,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     mo.m = RelativeMotion{dl.linear(), dl.translation(), dc.linear(), dc.translation()};
     if (dl.translation().norm() < cfg.min_step_m || dc.translation().norm() < 1e-6) continue;
     mo.sigma_m = cfg.step_sigma_m + cfg.step_sigma_rel * dl.translation().norm();
+    mo.k = k;
     motions.push_back(mo);
   }
   // Planes: consensus on the camera normals first (wrong planes are tens of degrees off).
@@ -389,6 +392,66 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   out.quality["gpinit_scale_correction"] = scale;
   out.quality["gpinit_lidar_height_m"] = out.planes_used ? hl / out.planes_used : -1;
   out.quality["gpinit_camera_height_m"] = out.planes_used ? hc / out.planes_used : -1;
+  // --- Do both sensors agree on one rigid rotation? (a wrong init must never be carried) ---
+  // The consensus and the 3-sigma rejection above are relative to the data's own scatter, so a
+  // self-consistent set of wrong pairs (planes through vegetation or rocks, a drifting odometry)
+  // survives them. Two checks that do not adapt to the data:
+  //  (a) residuals of the kept pairs against absolute bounds: the ground normals of one patch and
+  //      the motion directions of one step, seen by two rigidly mounted sensors, agree to the
+  //      plane-fit / step-direction noise under the true rotation;
+  //  (b) split halves: the rotation solved from the first half of the keyframes and from the
+  //      second half must agree (a rotation carried by a few keyframes or by drift does not).
+  {
+    std::vector<DirectionPair> half[2];
+    double s2n = 0, s2v = 0;
+    int cn = 0, cv = 0;
+    for (int k = 0; k < n; ++k) {
+      if (!out.plane_kept[k]) continue;
+      const DirectionPair p{n_loc[k], kfs[k].n_c, sig_n};
+      s2n += std::pow(residual_angle(R, p), 2);
+      ++cn;
+      half[2 * k < n ? 0 : 1].push_back(p);
+    }
+    for (const auto& mo : motions) {
+      if (!mo.kept) continue;
+      RelativeMotion m = mo.m;
+      m.p_c *= scale;
+      const DirectionPair p = motion_direction_pair(m, t_l_c, sig_v);
+      s2v += std::pow(residual_angle(R, p), 2);
+      ++cv;
+      half[2 * mo.k < n ? 0 : 1].push_back(p);
+    }
+    const double rms_n = cn ? std::sqrt(s2n / cn) : 0, rms_v = cv ? std::sqrt(s2v / cv) : 0;
+    out.quality["gpinit_normal_rms_deg"] = geometry::rad2deg(rms_n);
+    out.quality["gpinit_motion_rms_deg"] = geometry::rad2deg(rms_v);
+    double split = -1;
+    const WahbaResult h0 = solve_wahba(half[0]), h1 = solve_wahba(half[1]);
+    if (h0.ok && h1.ok) split = geometry::so3_log(h0.R * h1.R.transpose()).norm();
+    out.quality["gpinit_split_half_deg"] = split >= 0 ? geometry::rad2deg(split) : -1;
+    std::string bad;
+    char buf[160];
+    if (rms_n > cfg.max_normal_rms_rad) {
+      std::snprintf(buf, sizeof buf, "ground normals disagree by %.2f deg RMS (bound %.2f)", geometry::rad2deg(rms_n),
+                    geometry::rad2deg(cfg.max_normal_rms_rad));
+      bad = buf;
+    } else if (rms_v > cfg.max_motion_rms_rad) {
+      std::snprintf(buf, sizeof buf, "motion directions disagree by %.2f deg RMS (bound %.2f)",
+                    geometry::rad2deg(rms_v), geometry::rad2deg(cfg.max_motion_rms_rad));
+      bad = buf;
+    } else if (split < 0) {
+      bad = "one half of the keyframes does not fix the rotation on its own";
+    } else if (split > cfg.max_split_half_rad) {
+      std::snprintf(buf, sizeof buf, "the two halves of the keyframes give rotations %.2f deg apart (bound %.2f)",
+                    geometry::rad2deg(split), geometry::rad2deg(cfg.max_split_half_rad));
+      bad = buf;
+    }
+    if (!bad.empty()) {
+      out.ok = false;
+      out.reason_code = ReasonCode::kSubsetDisagreement;
+      out.reason = "LiDAR and camera do not agree on one rotation: " + bad;
+      return out;
+    }
+  }
   out.ok = true;
   out.reason_code = ReasonCode::kNone;
   out.reason = "GP-init from " + std::to_string(out.planes_used) + " ground planes, " +

@@ -62,6 +62,11 @@ struct InitialExtrinsicConfig {
   double scale_prior_sigma = 0.2;        // prior on the camera scale correction (1)
   double keyframe_correlation = 3.0;     // a point is seen by several keyframes: inflate variances
   double observed_sigma_m = 0.1;         // an axis with a larger sigma is reported as source "none"
+  // Agreement of the two sensors under the solved rotation (bounds that do not adapt to the data;
+  // a solution outside them is not an init: reason subset_disagreement).
+  double max_normal_rms_rad = 0.0524;    // 3 deg: kept ground-normal pairs (local patch, both sensors)
+  double max_motion_rms_rad = 0.0873;    // 5 deg: kept motion-direction pairs (lever arm removed)
+  double max_split_half_rad = 0.0524;    // 3 deg: rotation from the first vs the second half of the keyframes
   int min_planes = 6;
   int min_motions = 5;
   int iterations = 8;

@@ -189,3 +189,47 @@ TEST(GpinitInitialExtrinsic, NoCameraPlanesIsReported) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.reason_code, ReasonCode::kNoCameraGround);
 }
+
+TEST(GpinitInitialExtrinsic, CameraPlanesConsistentAmongThemselvesButNotWithTheMotionAreNoInit) {
+  // Every camera "ground" normal is 20 deg off the true one in the same way (a sloped surface the
+  // camera takes for the ground, or a camera-side bias): the planes agree with each other, so the
+  // consensus keeps them, but no rotation maps both the LiDAR normals and the LiDAR motion onto the
+  // camera's. This must not become an init.
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1, -2, 1), Vec3(0.2, -0.05, -0.2));
+  std::mt19937 rng(12);
+  auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng);
+  const Mat3 tilt = Eigen::AngleAxisd(deg2rad(20), Vec3::UnitX()).toRotationMatrix();
+  for (auto& k : kfs) k.n_c = tilt * k.n_c;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason_code, ReasonCode::kSubsetDisagreement) << r.reason;
+}
+
+TEST(GpinitInitialExtrinsic, SensorBumpedMidRunIsSubsetDisagreement) {
+  // The camera turns by 5 deg about its forward axis half-way: each half alone is consistent, and
+  // the pooled fit's residuals stay within a few degrees, but the halves disagree.
+  const Isometry3 T1 = make_T_camera_lidar(Vec3(1, -2, 1), Vec3(0.2, -0.05, -0.2));
+  Isometry3 T2 = T1;
+  T2.linear() = Eigen::AngleAxisd(deg2rad(5), Vec3::UnitZ()).toRotationMatrix() * T1.linear();
+  std::mt19937 rng(13);
+  auto kfs = synthetic_drive(T1, deg2rad(4), 40, rng);
+  for (std::size_t k = kfs.size() / 2; k < kfs.size(); ++k) {
+    auto& g = kfs[k];
+    const Isometry3 T_l_c2 = T2.inverse();
+    const Isometry3 T_w_c_old = g.T_world_camera;
+    g.T_world_camera = g.T_world_lidar * T_l_c2;
+    const Mat3 dR = g.T_world_camera.linear().transpose() * T_w_c_old.linear();  // old camera -> new camera
+    g.n_c = dR * g.n_c;
+    for (auto& p : g.camera_ground) p = g.T_world_camera.inverse() * (T_w_c_old * p);
+  }
+  // The camera chain is one SfM segment per half (a bump breaks tracking).
+  for (std::size_t k = kfs.size() / 2; k < kfs.size(); ++k) kfs[k].segment = 1;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason_code, ReasonCode::kSubsetDisagreement) << r.reason;
+  // Either half alone is an init.
+  const std::vector<GpKeyframe> first(kfs.begin(), kfs.begin() + kfs.size() / 2);
+  const InitialExtrinsic r1 = solve_initial_extrinsic(first);
+  ASSERT_TRUE(r1.ok) << r1.reason;
+  EXPECT_LT(rad2deg(geometry::extrinsic_error(r1.T_camera_lidar, T1).rpy.cwiseAbs().maxCoeff()), 0.5);
+}
