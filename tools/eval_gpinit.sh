@@ -2,7 +2,8 @@
 # GP-init on the simulator: every preset x seeds, `galibr sim` -> `galibr calibrate --stage gp-init
 # --vo` -> errors of T_camera_lidar_init against truth.yaml (paper metric: E = T_est * T_gt^-1, per
 # axis cm / deg, camera axes) and the VO scale error (keyframe path length vs the true camera path
-# over the same frames). Prints one row per run and the medians of |error| per preset and overall.
+# over the same frames), split into its camera side (cam %: the scale rule fed with the true LiDAR
+# steps; jit %: SfM per-step scale spread) and its LiDAR side (lidar %: odometry path vs truth). Prints one row per run and the medians of |error| per preset and overall.
 #   tools/eval_gpinit.sh [BUILD_DIR] [SEEDS] [FRAMES]     e.g. tools/eval_gpinit.sh build-E "1 2 3 4 5" 0
 set -euo pipefail
 BUILD=${1:-build}
@@ -10,8 +11,9 @@ SEEDS=${2:-"1 2 3 4 5"}
 FRAMES=${3:-0}
 PRESETS=${PRESETS:-"quadruped_forest quadruped_rough car_rural car_urban"}
 GALIBR="$BUILD/bin/galibr"
-WORK=$(mktemp -d /tmp/eval_gpinit.XXXXXX)
-trap 'rm -rf "$WORK"' EXIT
+WORK=${WORK:-$(mktemp -d /tmp/eval_gpinit.XXXXXX)}   # WORK=DIR KEEP=1: keep the runs (KEEP_SIM=1: reuse sims)
+mkdir -p "$WORK"
+[ -n "${KEEP:-}" ] || trap 'rm -rf "$WORK"' EXIT
 ROWS="$WORK/rows.jsonl"
 : > "$ROWS"
 for p in $PRESETS; do
@@ -19,7 +21,9 @@ for p in $PRESETS; do
     d="$WORK/${p}_$s"
     extra=()
     [ "$FRAMES" != "0" ] && extra=(--frames "$FRAMES")
-    "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" "${extra[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s" >&2; continue; }
+    if [ -z "${KEEP_SIM:-}" ] || [ ! -f "$d/truth.yaml" ]; then
+      "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" "${extra[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s" >&2; continue; }
+    fi
     "$GALIBR" calibrate "$d/kitti" --stage gp-init -o "$d/result.yaml" --vo "$d/vo.txt" --progress-every 0 2> "$d.cal.log" || true
     python3 - "$p" "$s" "$d" >> "$ROWS" <<'PY'
 import json, math, sys, yaml, os
@@ -58,6 +62,43 @@ try:
             est += math.dist([vo[k-1][3], vo[k-1][7], vo[k-1][11]], [vo[k][3], vo[k][7], vo[k][11]])
             tr += math.dist([gt[i][3], gt[i][7], gt[i][11]], [gt[j][3], gt[j][7], gt[j][11]])
         if tr > 0: row["vo_scale_err_pct"] = 100*(est/tr - 1)
+        # Which side is wrong: PATH.sides.txt has the raw SfM pose (segment frame and scale) and the
+        # LiDAR odometry pose per keyframe. Over the same keyframe intervals:
+        #   lidar_err_pct: LiDAR odometry path vs the true LiDAR path (LiDAR side);
+        #   cam_err_pct:   the VO scale error the calibrator's own rule (median LiDAR step / SfM step
+        #                  per segment) would give with the *true* LiDAR steps (camera side: SfM);
+        #   sfm_jitter_pct: robust spread of the per-step scale true camera step / SfM step within a
+        #                  segment (SfM step noise and scale drift).
+        lp = tru.get("lidar_poses")
+        sp = os.path.join(d, "vo.txt.sides.txt")
+        if lp and os.path.exists(sp):
+            gl = [list(map(float, l.split())) for l in open(os.path.join(d, lp)) if l.strip()]
+            sd = [l.split() for l in open(sp) if l.strip()]
+            tpos = lambda P: [P[3], P[7], P[11]]
+            segs = {}
+            for k in range(1, len(sd)):
+                a, b = sd[k-1], sd[k]
+                if a[1] != b[1] or float(b[2]) <= 0: continue
+                i, j = int(a[0]), int(b[0])
+                if j >= len(gt) or j >= len(gl): continue
+                sfm = math.dist([float(a[3+3]), float(a[3+7]), float(a[3+11])], [float(b[3+3]), float(b[3+7]), float(b[3+11])])
+                lid = math.dist([float(a[15+3]), float(a[15+7]), float(a[15+11])], [float(b[15+3]), float(b[15+7]), float(b[15+11])])
+                if sfm <= 0: continue
+                segs.setdefault(b[1], []).append((sfm, lid, math.dist(tpos(gt[i]), tpos(gt[j])), math.dist(tpos(gl[i]), tpos(gl[j])), float(b[2])))
+            L = TL = C = TC = 0.0
+            jit = []
+            for v in segs.values():
+                if len(v) < 2: continue
+                med = lambda xs: sorted(xs)[len(xs)//2]
+                s_true_lidar = med([x[3]/x[0] for x in v])
+                C += sum(s_true_lidar*x[0] for x in v); TC += sum(x[2] for x in v)
+                L += sum(x[1] for x in v); TL += sum(x[3] for x in v)
+                r = [x[2]/x[0] for x in v if x[2] > 0]
+                if len(r) >= 3:
+                    m = med(r); jit += [abs(q/m - 1) for q in r]
+            if TL > 0: row["lidar_err_pct"] = 100*(L/TL - 1)
+            if TC > 0: row["cam_err_pct"] = 100*(C/TC - 1)
+            if jit: row["sfm_jitter_pct"] = 100*1.4826*sorted(jit)[len(jit)//2]
 except Exception as e:
     row["error"] = str(e)
 print(json.dumps(row))
@@ -68,11 +109,11 @@ done
 python3 - "$ROWS" <<'PY'
 import json, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
-keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "vo_scale_err_pct"]
-print("\n%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %6s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "vo %", "sources x,y,z"))
+keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
+print("\n%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
 for r in rows:
     f = lambda k: ("%7.2f" % r[k]) if k in r else "     - "
-    print("%-17s %4d %-13s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), f("roll_deg"), f("pitch_deg"), f("yaw_deg"), f("vo_scale_err_pct"), r.get("src", r.get("error", ""))))
+    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), f("roll_deg"), f("pitch_deg"), f("yaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
 print("\nmedian |error|:")
 groups = sorted(set(r["preset"] for r in rows)) + ["ALL"]
 for g in groups:

@@ -278,6 +278,9 @@ struct Calibrator::Impl {
       p.segment = r.scale_segment;
       auto s = scale.find(r.scale_segment);
       p.scaled = s != scale.end();
+      p.scale = p.scaled ? s->second : 0;
+      p.T_segment_camera = r.kf.T_world_camera;
+      p.T_world_lidar = r.T_world_lidar;
       if (!out.empty()) {
         const ReadyKeyframe& q = ready[i - 1];
         Isometry3 rel;

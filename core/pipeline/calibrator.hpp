@@ -73,6 +73,11 @@ struct CameraTrajectoryPose {
   int segment = 0;       // SfM scale segment
   bool scaled = false;   // false: no metric scale for its segment (pose chained by LiDAR motion)
   Isometry3 T_world_camera = Isometry3::Identity();  // world = first keyframe's camera frame
+  // The inputs of T_world_camera, for evaluation: the SfM pose in its own segment frame and scale,
+  // the metric scale applied to it (0 when not scaled), and the LiDAR odometry at the keyframe time.
+  Isometry3 T_segment_camera = Isometry3::Identity();
+  double scale = 0;
+  Isometry3 T_world_lidar = Isometry3::Identity();
 };
 
 class Calibrator {

@@ -5,6 +5,7 @@
 #include "drivers/dataset.hpp"
 #include "drivers/io/result_file.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/trajectory_writer.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -46,20 +47,6 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
                cv::Scalar(255 * t, 255 * (1 - std::abs(2 * t - 1)), 255 * (1 - t)), -1);
   }
   cv::imwrite(path, img);
-}
-
-void write_trajectory(const galibr::Calibrator& cal, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  std::FILE* g = std::fopen((path + ".stamps.txt").c_str(), "w");
-  if (!f || !g) throw std::runtime_error("cannot write " + path);
-  for (const auto& p : cal.camera_trajectory()) {
-    const auto M = p.T_world_camera.matrix();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) std::fprintf(f, "%.9g%s", M(r, c), r == 2 && c == 3 ? "\n" : " ");
-    std::fprintf(g, "%u %lld %d %d\n", p.frame_index, static_cast<long long>(p.stamp_ns), p.segment, p.scaled ? 1 : 0);
-  }
-  std::fclose(f);
-  std::fclose(g);
 }
 
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
@@ -114,7 +101,7 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
                galibr::to_string(r.status), galibr::to_string(r.reason_code), r.reason.c_str(), r.stage.c_str(),
                p.keyframes, t_lidar, t_camera, t_step + t_finish);
   if (!overlay.empty()) write_overlay(*seq, r, overlay);
-  if (!vo.empty()) write_trajectory(cal, vo);
+  if (!vo.empty()) galibr::tools::write_camera_trajectory(cal.camera_trajectory(), vo);
   return r.status == galibr::CalibrationStatus::kFailed ? 1 : 0;
 }
 

@@ -1,15 +1,15 @@
 // `galibr vo DATASET -o cam_poses.txt`: the camera trajectory of the calibrator's monocular SfM,
 // metric-scaled by the LiDAR odometry, one keyframe a line in the KITTI pose format (3x4 row-major
 // T_world_camera, world = first keyframe's camera frame). A second file `<out>.stamps.txt` lists
-// "frame_index stamp_ns segment scaled" per line.
+// "frame_index stamp_ns segment scaled" per line, `<out>.sides.txt` the raw SfM and LiDAR poses
+// (tools/galibr/lib/trajectory_writer.hpp).
 #include "core/pipeline/calibrator.hpp"
 #include "drivers/dataset.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/trajectory_writer.hpp"
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
-#include <iomanip>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -37,15 +37,7 @@ int run(const std::string& dataset, const std::string& out, int max_frames) {
   }
   cal.finish();
   const auto traj = cal.camera_trajectory();
-  std::ofstream f(out), g(out + ".stamps.txt");
-  if (!f || !g) throw std::runtime_error("cannot write " + out);
-  f << std::setprecision(9);
-  for (const auto& p : traj) {
-    const auto M = p.T_world_camera.matrix();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) f << M(r, c) << (r == 2 && c == 3 ? "\n" : " ");
-    g << p.frame_index << " " << p.stamp_ns << " " << p.segment << " " << (p.scaled ? 1 : 0) << "\n";
-  }
+  galibr::tools::write_camera_trajectory(traj, out);
   std::fprintf(stderr, "vo: %zu keyframes written to %s\n", traj.size(), out.c_str());
   return traj.empty() ? 1 : 0;
 }
