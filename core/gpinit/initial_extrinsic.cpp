@@ -399,9 +399,15 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   //  (a) residuals of the kept pairs against absolute bounds: the ground normals of one patch and
   //      the motion directions of one step, seen by two rigidly mounted sensors, agree to the
   //      plane-fit / step-direction noise under the true rotation;
-  //  (b) split halves: the rotation solved from the first half of the keyframes and from the
-  //      second half must agree (a rotation carried by a few keyframes or by drift does not).
+  //  (b) split halves: the rotation solved from the keyframes up to the middle kept plane and
+  //      from those after it must agree (a rotation carried by a few keyframes or by drift does not).
   {
+    // Split at the middle kept plane, so that each half holds half of the planes (a split by
+    // keyframe count can leave one half with no plane, i.e. with only parallel motion directions).
+    std::vector<int> kept_planes;
+    for (int k = 0; k < n; ++k)
+      if (out.plane_kept[k]) kept_planes.push_back(k);
+    const int split_k = kept_planes.empty() ? n : kept_planes[kept_planes.size() / 2];
     std::vector<DirectionPair> half[2];
     double s2n = 0, s2v = 0;
     int cn = 0, cv = 0;
@@ -410,7 +416,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       const DirectionPair p{n_loc[k], kfs[k].n_c, sig_n};
       s2n += std::pow(residual_angle(R, p), 2);
       ++cn;
-      half[2 * k < n ? 0 : 1].push_back(p);
+      half[k < split_k ? 0 : 1].push_back(p);
     }
     for (const auto& mo : motions) {
       if (!mo.kept) continue;
@@ -419,7 +425,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       const DirectionPair p = motion_direction_pair(m, t_l_c, sig_v);
       s2v += std::pow(residual_angle(R, p), 2);
       ++cv;
-      half[2 * mo.k < n ? 0 : 1].push_back(p);
+      half[mo.k < split_k ? 0 : 1].push_back(p);
     }
     const double rms_n = cn ? std::sqrt(s2n / cn) : 0, rms_v = cv ? std::sqrt(s2v / cv) : 0;
     out.quality["gpinit_normal_rms_deg"] = geometry::rad2deg(rms_n);
