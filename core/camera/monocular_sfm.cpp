@@ -12,7 +12,8 @@
 namespace galibr::camera {
 
 namespace {
-double quantile_of(std::vector<double> v, double q) {
+// Reorders `v` (the caller's scratch buffer: no copy on the per-frame path).
+double quantile_of(std::vector<double>& v, double q) {
   if (v.empty()) return 0;
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()));
   std::nth_element(v.begin(), v.begin() + k, v.end());
@@ -24,6 +25,14 @@ MonocularSfm::MonocularSfm(const SfmConfig& config, const CameraIntrinsics& intr
     : config_(config), intrinsics_(intrinsics), tracker_(config.tracker) {
   focal_ = 0.5 * (intrinsics.fx + intrinsics.fy);
   config_.ba.focal_px = focal_;
+  // Per-frame buffers sized for the tracker's fixed budget.
+  const std::size_t n = static_cast<std::size_t>(std::max(0, config_.tracker.max_features));
+  current_xy_.reserve(n);
+  flow_.reserve(n);
+  distorted_px_.reserve(n);
+  undistorted_px_.reserve(n);
+  K_ = (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
+  if (!intrinsics.distortion.empty()) distortion_ = cv::Mat(intrinsics.distortion, true);
 }
 
 Eigen::Vector2d MonocularSfm::normalise(const cv::Point2f& px) const {
@@ -66,12 +75,11 @@ void MonocularSfm::restart() {
 bool MonocularSfm::process(std::int64_t stamp_ns, std::uint32_t frame_index, const cv::Mat& gray) {
   const auto& feats = tracker_.process(gray);
   current_xy_.resize(feats.size());
-  if (!intrinsics_.distortion.empty() && !feats.empty()) {
-    std::vector<cv::Point2f> px, und;
-    for (const auto& f : feats) px.push_back(f.px);
-    cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics_.fx, 0, intrinsics_.cx, 0, intrinsics_.fy, intrinsics_.cy, 0, 0, 1);
-    cv::undistortPoints(px, und, K, cv::Mat(intrinsics_.distortion));
-    for (std::size_t i = 0; i < feats.size(); ++i) current_xy_[i] = {und[i].x, und[i].y};
+  if (!distortion_.empty() && !feats.empty()) {
+    distorted_px_.clear();
+    for (const auto& f : feats) distorted_px_.push_back(f.px);
+    cv::undistortPoints(distorted_px_, undistorted_px_, K_, distortion_);
+    for (std::size_t i = 0; i < feats.size(); ++i) current_xy_[i] = {undistorted_px_[i].x, undistorted_px_[i].y};
   } else {
     for (std::size_t i = 0; i < feats.size(); ++i) current_xy_[i] = normalise(feats[i].px);
   }
@@ -80,8 +88,8 @@ bool MonocularSfm::process(std::int64_t stamp_ns, std::uint32_t frame_index, con
     return true;
   }
   const SfmKeyframe& last = window_.back();
-  std::vector<double> flow;
-  flow.reserve(feats.size());
+  std::vector<double>& flow = flow_;
+  flow.clear();
   for (std::size_t i = 0; i < feats.size(); ++i) {
     auto it = last.index.find(feats[i].id);
     if (it != last.index.end()) flow.push_back((current_xy_[i] - last.xy[it->second]).norm());

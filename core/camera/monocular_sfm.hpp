@@ -86,6 +86,10 @@ class MonocularSfm {
   double focal_ = 1;
   FeatureTracker tracker_;
   std::vector<Eigen::Vector2d> current_xy_;
+  // Per-frame scratch, reserved for the feature budget (no allocation on non-keyframe frames).
+  std::vector<double> flow_;
+  std::vector<cv::Point2f> distorted_px_, undistorted_px_;
+  cv::Mat K_, distortion_;
   std::deque<SfmKeyframe> window_;
   std::vector<FinalKeyframe> finalized_;
   std::unordered_map<std::int64_t, MapPoint> points_;
