@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -465,7 +466,9 @@ struct Calibrator::Impl {
       k.stamp_ns = c.stamp_ns;
       kfs.push_back(std::move(k));
     }
+    const auto t0 = std::chrono::steady_clock::now();
     const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
+    result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     refine::apply_to_result(r, result);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;

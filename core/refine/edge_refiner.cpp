@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <cstdio>
+#include <cstdlib>
 
 namespace galibr::refine {
 
@@ -126,6 +128,7 @@ struct Problem {
   const CameraIntrinsics* K = nullptr;
   std::vector<KeyframeLines>* lines = nullptr;
   const std::vector<RefineKeyframe>* keyframes = nullptr;
+  const std::vector<int>* cell_px = nullptr;  // per keyframe: depth-image cell size (chosen once)
   std::vector<int> kf_ids;  // which keyframes take part
 };
 
@@ -181,7 +184,8 @@ void extract_samples(const Problem& P, const Isometry3& T, LevelState& st) {
   st.edge_points = 0;
   for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
     const RefineKeyframe& kf = (*P.keyframes)[static_cast<std::size_t>(P.kf_ids[i])];
-    ex.extract(*P.K, kf.points, T, edges, kf.ground.empty() ? nullptr : &kf.ground);
+    const int cell = P.cell_px != nullptr ? (*P.cell_px)[static_cast<std::size_t>(P.kf_ids[i])] : 0;
+    ex.extract(*P.K, kf.points, T, edges, kf.ground.empty() ? nullptr : &kf.ground, cell);
     int valid = 0;
     for (const auto& e : edges) valid += e.tangent_valid ? 1 : 0;
     const int cap = std::max(1, c.max_points_per_keyframe);
@@ -251,6 +255,7 @@ struct SolveOutcome {
   std::vector<LevelStats> level_stats;
 };
 
+// Coarse-to-fine from T_init over every level.
 SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
   const RefineConfig& c = *P.config;
   SolveOutcome out;
@@ -260,9 +265,21 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
     extract_samples(P, T, st);  // occlusion edges recomputed with the current estimate
     const double k = std::max(c.huber_min_px, c.huber_fraction * radius);
     double lambda = 1e-3;
+    const int iterations_before = out.iterations;
+    // Re-association every `reassociate_every` LM steps (it dominated the time when done every step),
+    // and always before a level is declared done: a level ends only on a small (or rejected) step
+    // taken with fresh associations.
+    bool need_association = true;
+    int since_association = 0;
     for (int it = 0; it < c.iterations_per_level; ++it) {
-      associate_all(P, T, radius, st);
-      if (st.matches.size() < 12) break;
+      bool fresh = false;
+      if (need_association || since_association >= std::max(1, c.reassociate_every)) {
+        associate_all(P, T, radius, st);
+        need_association = false;
+        since_association = 0;
+        fresh = true;
+        if (st.matches.size() < 12) break;
+      }
       const Linearisation L = linearise(P, T, st, k, true);
       bool accepted = false;
       Vec6 delta = Vec6::Zero();
@@ -290,12 +307,31 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
           T = T_new;
           lambda = std::max(1e-7, lambda / 3);
           accepted = true;
+          // The reweighted (IRLS) Gauss-Newton step of a redescending kernel undershoots: with
+          // fixed associations successive steps shrink by ~0.6 along one direction. Extend the
+          // step while the cost keeps falling (cost-only evaluations, no association).
+          double best = Ln.cost;
+          for (int e = 0; e < c.step_extensions; ++e) {
+            const Isometry3 T_ext = geometry::se3_exp(delta) * T;
+            const double ce = linearise(P, T_ext, st, k, false).cost;
+            if (!(ce < best)) break;
+            best = ce;
+            T = T_ext;
+          }
         } else {
           lambda *= 4;
         }
       }
       ++out.iterations;
-      if (!accepted || (delta.head<3>().norm() < 1e-5 && delta.tail<3>().norm() < 1e-6)) break;
+      ++since_association;
+      if (std::getenv("GALIBR_REFINE_TRACE"))
+        std::fprintf(stderr, "r %.0f it %d fresh %d acc %d |dt| %.2e |dr| %.2e cost %.6g n %zu lambda %.1e\n", radius, it,
+                     fresh ? 1 : 0, accepted ? 1 : 0, delta.head<3>().norm(), delta.tail<3>().norm(), L.cost,
+                     st.matches.size(), lambda);
+      if (!accepted || (delta.head<3>().norm() < c.step_tolerance_m && delta.tail<3>().norm() < c.step_tolerance_rad)) {
+        if (fresh) break;
+        need_association = true;
+      }
     }
     associate_all(P, T, radius, st);
     {
@@ -305,6 +341,7 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
       ls.edge_points = st.edge_points;
       ls.matches = static_cast<int>(st.matches.size());
       ls.rms_px = Ld.n > 0 ? std::sqrt(Ld.sum_r2 / Ld.n) : -1;
+      ls.iterations = out.iterations - iterations_before;
       out.level_stats.push_back(ls);
     }
     out.final_state = std::move(st);
@@ -436,6 +473,15 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   P.lines = &lines;
   P.keyframes = &keyframes;
   for (std::size_t i = 0; i < keyframes.size(); ++i) P.kf_ids.push_back(static_cast<int>(i));
+  // Depth-image cell size per keyframe, once: it follows the LiDAR's sample spacing in the image,
+  // which a GP-init-sized change of extrinsic hardly changes (choosing it costs ~20 projections).
+  std::vector<int> cells(keyframes.size(), config.occlusion.cell_px);
+  if (config.occlusion.cell_px <= 0) {
+    OcclusionEdgeExtractor ex(config.occlusion);
+    for (std::size_t i = 0; i < keyframes.size(); ++i)
+      cells[i] = ex.choose_cell_size(K, keyframes[i].points, T_init);
+  }
+  P.cell_px = &cells;
 
   const SolveOutcome full = solve(P, T_init);
   const Uncertainty u = uncertainty(P, full);
@@ -464,6 +510,9 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     A.kf_ids.clear();
     B.kf_ids.clear();
     for (std::size_t i = 0; i < keyframes.size(); ++i) (i % 2 == 0 ? A : B).kf_ids.push_back(static_cast<int>(i));
+    // Each half runs every level from the same start as the full problem, independently of it.
+    // (Starting the halves from the full solution, fine levels only, was tried: on KITTI a wrong
+    // full minimum, 8.9 cm / 0.47 deg off, then held in both halves and was reported converged.)
     const SolveOutcome sa = solve(A, T_init), sb = solve(B, T_init);
     const Uncertainty ua = uncertainty(A, sa), ub = uncertainty(B, sb);
     res.T_half_a = sa.T;

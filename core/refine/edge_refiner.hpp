@@ -46,6 +46,14 @@ struct RefineConfig {
   bool cauchy = true;                // Cauchy kernel (redescending) instead of Huber, same scale
   double rotation_only_above_px = 20;  // levels with a larger radius solve for the rotation only
   int iterations_per_level = 20;
+  // A level ends when a step taken with fresh associations is below both (0.5 mm / 0.003 deg: 40x
+  // below the 2 cm / 0.3 deg target
+  // (the earlier 1e-5 m / 1e-6 rad was never reached with re-association each
+  // iteration, so every level ran its 20 iterations).
+  double step_tolerance_m = 5e-4;
+  double step_tolerance_rad = 5e-5;
+  int reassociate_every = 3;         // LM steps between re-associations within a level
+  int step_extensions = 3;           // an accepted step is repeated up to this often while the cost falls
   int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
   int min_keyframes = 2;
@@ -57,6 +65,7 @@ struct LevelStats {
   int edge_points = 0;  // occlusion edge points extracted with the level's start estimate
   int matches = 0;      // associated at the end of the level
   double rms_px = -1;   // RMS point-to-line distance of the matches
+  int iterations = 0;   // LM iterations the level ran
 };
 
 struct RefineResult {

@@ -11,24 +11,37 @@ constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, 
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
 }  // namespace
 
-int OcclusionEdgeExtractor::choose_cell(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
-                                        const Isometry3& T) {
-  const OcclusionEdgeConfig& c = config_;
+void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
+                                     const Isometry3& T) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
-  const float zmin = static_cast<float>(c.min_depth_m), zmax = static_cast<float>(c.max_depth_m);
+  const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy);
+  const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
+  const float zmin = static_cast<float>(config_.min_depth_m), zmax = static_cast<float>(config_.max_depth_m);
+  const float W = static_cast<float>(K.width), H = static_cast<float>(K.height);
+  proj_.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3f q = R * pts[i] + t;
+    Eigen::Vector3f& o = proj_[i];
+    o.z() = 0;
+    if (!(q.z() >= zmin && q.z() <= zmax)) continue;
+    const float iz = 1.0f / q.z();
+    const float u = fx * q.x() * iz + cx, v = fy * q.y() * iz + cy;
+    if (!(u >= 0 && v >= 0 && u < W && v < H)) continue;
+    o = Eigen::Vector3f(u, v, q.z());
+  }
+}
+
+int OcclusionEdgeExtractor::choose_cell_from_projection(const CameraIntrinsics& K) {
+  const OcclusionEdgeConfig& c = config_;
   auto area = [&](int C) {
     const int w = (K.width + C - 1) / C, h = (K.height + C - 1) / C;
     occupancy_.assign(static_cast<std::size_t>(w) * h, 0);
     long cells = 0;
-    for (const auto& p : pts) {
-      const Eigen::Vector3f q = R * p + t;
-      if (!(q.z() >= zmin && q.z() <= zmax)) continue;
-      const float u = static_cast<float>(K.fx) * q.x() / q.z() + static_cast<float>(K.cx);
-      const float v = static_cast<float>(K.fy) * q.y() / q.z() + static_cast<float>(K.cy);
-      if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) continue;
-      unsigned char& o = occupancy_[static_cast<std::size_t>(static_cast<int>(v) / C) * w + static_cast<int>(u) / C];
-      if (!o) { o = 1; ++cells; }
+    for (const auto& o : proj_) {
+      if (o.z() <= 0) continue;
+      unsigned char& m = occupancy_[static_cast<std::size_t>(static_cast<int>(o.y()) / C) * w + static_cast<int>(o.x()) / C];
+      if (!m) { m = 1; ++cells; }
     }
     return static_cast<double>(cells) * C * C;
   };
@@ -42,13 +55,21 @@ int OcclusionEdgeExtractor::choose_cell(const CameraIntrinsics& K, const std::ve
   return max_cell;
 }
 
+int OcclusionEdgeExtractor::choose_cell_size(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
+                                             const Isometry3& T) {
+  if (K.width <= 0 || K.height <= 0 || pts.empty()) return std::max(1, config_.max_cell_px);
+  project(K, pts, T);
+  return choose_cell_from_projection(K);
+}
+
 void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
                                      const Isometry3& T, std::vector<OcclusionEdgePoint>& out,
-                                     const std::vector<Eigen::Vector3f>* background) {
+                                     const std::vector<Eigen::Vector3f>* background, int cell_px) {
   out.clear();
   const OcclusionEdgeConfig& c = config_;
   if (K.width <= 0 || K.height <= 0 || pts.empty()) return;
-  cell_ = c.cell_px > 0 ? c.cell_px : choose_cell(K, pts, T);
+  project(K, pts, T);
+  cell_ = cell_px > 0 ? cell_px : c.cell_px > 0 ? c.cell_px : choose_cell_from_projection(K);
   const int cell = cell_;
   gw_ = (K.width + cell - 1) / cell;
   gh_ = (K.height + cell - 1) / cell;
@@ -61,11 +82,14 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   near_bottom_.assign(n, 0);
 
   // Elevation range of the cloud (LiDAR frame): the sensor's own vertical field of view.
-  float el_max = -10, el_min = 10;
+  // Compared as tan(elevation) = z / horizontal range (monotonic; no atan per point).
+  float tan_max = -1e9f, tan_min = 1e9f;
   for (const auto& p : pts) {
-    const float el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
-    el_max = std::max(el_max, el);
-    el_min = std::min(el_min, el);
+    const float h2 = p.x() * p.x() + p.y() * p.y();
+    if (!(h2 > 1e-12f)) continue;
+    const float te = p.z() / std::sqrt(h2);
+    tan_max = std::max(tan_max, te);
+    tan_min = std::min(tan_min, te);
   }
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
@@ -73,6 +97,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
   const float zmin = static_cast<float>(c.min_depth_m), zmax = static_cast<float>(c.max_depth_m);
   const float margin = static_cast<float>(c.fov_margin_rad);
+  const float tan_top = std::tan(std::atan(tan_max) - margin), tan_bottom = std::tan(std::atan(tan_min) + margin);
   auto splat = [&](const Eigen::Vector3f& p, int idx) {
     const Eigen::Vector3f q = R * p + t;
     if (!(q.z() >= zmin && q.z() <= zmax)) return;
@@ -84,7 +109,15 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
       index_[k] = idx;
     }
   };
-  for (std::size_t i = 0; i < pts.size(); ++i) splat(pts[i], static_cast<int>(i));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3f& o = proj_[i];
+    if (o.z() <= 0) continue;
+    const std::size_t k = static_cast<std::size_t>(static_cast<int>(o.y()) / cell) * gw_ + static_cast<int>(o.x()) / cell;
+    if (o.z() < depth_[k]) {
+      depth_[k] = o.z();
+      index_[k] = static_cast<int>(i);
+    }
+  }
   if (background != nullptr)
     for (const auto& p : *background) splat(p, -2);  // occupies the cell, never an edge
 
@@ -98,8 +131,8 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
       const int idx = index_[k];
       if (idx < 0) continue;
       const Eigen::Vector3f& p = pts[static_cast<std::size_t>(idx)];
-      const float el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
-      const bool top = el > el_max - margin, bottom = el < el_min + margin;
+      const float h = std::sqrt(p.x() * p.x() + p.y() * p.y());
+      const bool top = p.z() > tan_top * h, bottom = p.z() < tan_bottom * h;
       const float d = depth_[k];
       const float jump = d * ratio + jmin;
       Eigen::Vector2f nsum = Eigen::Vector2f::Zero();
@@ -145,14 +178,13 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   // nearest point may lie anywhere in it; the outermost one is the silhouette).
   score_.assign(n, -std::numeric_limits<float>::infinity());
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f q = R * pts[i] + t;
-    if (!(q.z() >= zmin && q.z() <= zmax)) continue;
-    const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
-    if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) continue;
+    const Eigen::Vector3f& o = proj_[i];
+    if (o.z() <= 0) continue;
+    const float u = o.x(), v = o.y();
     const std::size_t k = static_cast<std::size_t>(static_cast<int>(v) / cell) * gw_ + static_cast<int>(u) / cell;
     if (!edge_[k]) continue;
     const float d = depth_[k];
-    if (q.z() > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
+    if (o.z() > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
     const float sc = normal_[k].x() * u + normal_[k].y() * v;
     if (sc > score_[k]) {
       score_[k] = sc;

@@ -60,15 +60,24 @@ class OcclusionEdgeExtractor {
   // Pinhole projection (distortion is handled on the image side by the refiner).
   // `background_lidar` (optional, e.g. ground points) fills the depth image but never yields edge
   // points, so an object standing on the ground has no false silhouette at its foot.
+  // `cell_px` > 0 fixes the depth-image cell size for this call (e.g. one chosen once per keyframe
+  // with choose_cell_size(): it depends on the LiDAR's sampling, hardly on the extrinsic);
+  // 0 = config().cell_px, or automatic when that is 0.
   void extract(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
                const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out,
-               const std::vector<Eigen::Vector3f>* background_lidar = nullptr);
+               const std::vector<Eigen::Vector3f>* background_lidar = nullptr, int cell_px = 0);
+  // The automatic cell size (see OcclusionEdgeConfig::cell_px) for these points and extrinsic.
+  int choose_cell_size(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
+                       const Isometry3& T_camera_lidar);
   const OcclusionEdgeConfig& config() const { return config_; }
   int last_cell_px() const { return cell_; }  // cell size used by the last extract()
 
  private:
   OcclusionEdgeConfig config_;
-  int choose_cell(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts, const Isometry3& T);
+  // Projects every point once: pixel (u, v) and depth z; z = 0 marks points outside depth range/image.
+  void project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts, const Isometry3& T);
+  int choose_cell_from_projection(const CameraIntrinsics& K);
+  std::vector<Eigen::Vector3f> proj_;  // per point: u, v, z (camera frame) of the last project()
   int gw_ = 0, gh_ = 0, cell_ = 1;
   std::vector<unsigned char> occupancy_;
   std::vector<float> depth_;      // per cell, +inf when empty

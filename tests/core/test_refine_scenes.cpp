@@ -48,7 +48,8 @@ Outcome run_refine(const CameraIntrinsics& K, const std::vector<refine::RefineKe
               100 * o.r.sigma[1], 100 * o.r.sigma[2], rad2deg(o.r.sigma[3]), rad2deg(o.r.sigma[4]),
               rad2deg(o.r.sigma[5]), o.seconds);
   for (const auto& l : o.r.level_stats)
-    std::printf("    level r=%.0f edge points %d matches %d rms %.2f px\n", l.radius_px, l.edge_points, l.matches, l.rms_px);
+    std::printf("    level r=%.0f edge points %d matches %d rms %.2f px, %d iterations\n", l.radius_px, l.edge_points,
+                l.matches, l.rms_px, l.iterations);
   return o;
 }
 
@@ -126,10 +127,10 @@ std::vector<refine::RefineKeyframe> kitti_keyframes(CameraIntrinsics* K, Isometr
 }
 
 // From GP-init-sized starts the refinement either converges within the KITTI targets or says
-// not_converged; never a wrong answer reported converged. Measured (README): 3 of these 4 starts end
-// within 2.5 cm / 0.25 deg, 1 is reported converged (1.45/1.46/0.46 cm, 0.22/0.07/0.08 deg); the
-// halves of the other two disagree by 3.5-3.9 cm, and start 4 ends in a local minimum (y +8 cm);
-// all three are rejected by the subset gate.
+// not_converged; never a wrong answer reported converged. Measured (README): start 1 is reported
+// converged (1.44/0.21/1.19 cm, 0.07/0.06/0.05 deg); starts 2 and 3 end within 3.6 cm / 0.5 deg but
+// their halves disagree by 3.4 / 11 cm, and start 4 ends in a local minimum (y +9 cm); all three are
+// rejected by the subset gate.
 TEST(RefineKitti, FromGpInitSizedStartsConvergedMeansWithinTargets) {
   GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
   CameraIntrinsics K;

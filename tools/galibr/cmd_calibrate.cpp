@@ -23,19 +23,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-// Non-ground-agnostic overlay: every LiDAR point of the scan nearest to the middle frame,
-// projected with the result, coloured by depth.
-void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResult& r, const std::string& path) {
-  if (seq.info().frame_count == 0 || seq.info().lidar_count == 0) return;
-  const std::size_t fi = seq.info().frame_count / 2;
-  galibr::CameraFrame f = seq.frame(fi);
-  const std::size_t si = galibr::drivers::nearest_scan(seq, f.stamp_ns);
-  const galibr::LidarScan scan = seq.lidar(si);
+// Overlay: every LiDAR point of the scan nearest to the middle frame, projected and coloured by
+// depth; top panel with the GP-init extrinsic (before), bottom with the reported one (after).
+cv::Mat overlay_panel(const galibr::CameraFrame& f, const galibr::LidarScan& scan, const galibr::CameraIntrinsics& K,
+                      const galibr::Isometry3& T, const std::string& label) {
   cv::Mat img;
   if (f.image.channels() == 1) cv::cvtColor(f.image, img, cv::COLOR_GRAY2BGR);
   else img = f.image.clone();
-  const auto& K = seq.intrinsics();
-  const galibr::Isometry3 T = r.has_init && r.stage == "gp-init" ? r.T_camera_lidar_init : r.T_camera_lidar;
   for (const auto& p : scan.points) {
     const galibr::Vec3 c = T * galibr::Vec3(p.x, p.y, p.z);
     if (c.z() < 0.5) continue;
@@ -45,7 +39,25 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
     cv::circle(img, cv::Point(static_cast<int>(u), static_cast<int>(v)), 1,
                cv::Scalar(255 * t, 255 * (1 - std::abs(2 * t - 1)), 255 * (1 - t)), -1);
   }
-  cv::imwrite(path, img);
+  cv::putText(img, label, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 3);
+  cv::putText(img, label, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 1);
+  return img;
+}
+
+void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResult& r, const std::string& path) {
+  if (seq.info().frame_count == 0 || seq.info().lidar_count == 0) return;
+  const std::size_t fi = seq.info().frame_count / 2;
+  galibr::CameraFrame f = seq.frame(fi);
+  const std::size_t si = galibr::drivers::nearest_scan(seq, f.stamp_ns);
+  const galibr::LidarScan scan = seq.lidar(si);
+  const auto& K = seq.intrinsics();
+  const std::string after = std::string("after: ") + r.stage + ", " + galibr::to_string(r.status);
+  cv::Mat out = overlay_panel(f, scan, K, r.T_camera_lidar, after);
+  if (r.has_init) {
+    const cv::Mat before = overlay_panel(f, scan, K, r.T_camera_lidar_init, "before: GP-init");
+    cv::vconcat(before, out, out);
+  }
+  if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write overlay " + path);
 }
 
 void write_trajectory(const galibr::Calibrator& cal, const std::string& path) {
@@ -107,12 +119,16 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
   const double t_finish = seconds(Clock::now() - t0);
   r.timings_s["lidar"] = t_lidar;
   r.timings_s["camera"] = t_camera;
-  r.timings_s["gp_init"] = t_step + t_finish;
+  // finish() runs the last GP-init and the refinement; the calibrator times the refinement itself.
+  const double t_refine = r.timings_s.count("refine") ? r.timings_s["refine"] : 0.0;
+  r.timings_s["gp_init"] = t_step + t_finish - t_refine;
   galibr::drivers::write_result_file(out, r);
   const auto p = cal.progress();
-  std::fprintf(stderr, "calibrate: %s (%s): %s; stage %s; keyframes %d; lidar %.2f s, camera %.2f s, gp-init %.2f s\n",
+  std::fprintf(stderr,
+               "calibrate: %s (%s): %s; stage %s; keyframes %d; lidar %.2f s, camera %.2f s, gp-init %.2f s, "
+               "refinement %.2f s\n",
                galibr::to_string(r.status), galibr::to_string(r.reason_code), r.reason.c_str(), r.stage.c_str(),
-               p.keyframes, t_lidar, t_camera, t_step + t_finish);
+               p.keyframes, t_lidar, t_camera, t_step + t_finish - t_refine, t_refine);
   if (!overlay.empty()) write_overlay(*seq, r, overlay);
   if (!vo.empty()) write_trajectory(cal, vo);
   return r.status == galibr::CalibrationStatus::kFailed ? 1 : 0;
