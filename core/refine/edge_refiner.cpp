@@ -10,8 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 
 namespace galibr::refine {
 
@@ -324,10 +322,6 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
       }
       ++out.iterations;
       ++since_association;
-      if (std::getenv("GALIBR_REFINE_TRACE"))
-        std::fprintf(stderr, "r %.0f it %d fresh %d acc %d |dt| %.2e |dr| %.2e cost %.6g n %zu lambda %.1e\n", radius, it,
-                     fresh ? 1 : 0, accepted ? 1 : 0, delta.head<3>().norm(), delta.tail<3>().norm(), L.cost,
-                     st.matches.size(), lambda);
       if (!accepted || (delta.head<3>().norm() < c.step_tolerance_m && delta.tail<3>().norm() < c.step_tolerance_rad)) {
         if (fresh) break;
         need_association = true;
