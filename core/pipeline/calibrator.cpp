@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -467,8 +468,10 @@ struct Calibrator::Impl {
       kfs.push_back(std::move(k));
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;

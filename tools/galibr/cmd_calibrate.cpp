@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -85,6 +86,8 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
   if (max_frames > 0) nf = std::min<std::size_t>(nf, static_cast<std::size_t>(max_frames));
   std::size_t si = 0, fi = 0;
   double t_lidar = 0, t_camera = 0, t_step = 0;
+  double c_lidar = 0, c_camera = 0, c_step = 0;  // process CPU time (wall above is inflated on a busy machine)
+  auto cpu = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
   const std::int64_t last_frame_stamp = nf ? seq->frame_stamp_ns(nf - 1) : 0;
   std::fprintf(stderr, "calibrate: %s (%s): %zu scans, %zu frames%s\n", dataset.c_str(),
                galibr::drivers::to_string(seq->info().kind), ns, nf,
@@ -96,17 +99,23 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
       if (fi >= nf && seq->lidar_stamp_ns(si) > last_frame_stamp + 1'000'000'000LL) break;
       const galibr::LidarScan scan = seq->lidar(si++);
       const auto t0 = Clock::now();
+      const double c0 = cpu();
       cal.add_scan(scan);
       t_lidar += seconds(Clock::now() - t0);
+      c_lidar += cpu() - c0;
     } else {
       const galibr::CameraFrame frame = seq->frame(fi++);
       const auto t0 = Clock::now();
+      const double c0 = cpu();
       cal.add_frame(frame);
       t_camera += seconds(Clock::now() - t0);
+      c_camera += cpu() - c0;
     }
     const auto t0 = Clock::now();
+    const double c0 = cpu();
     cal.step();
     t_step += seconds(Clock::now() - t0);
+    c_step += cpu() - c0;
     if (progress_every > 0 && ++items % progress_every == 0) {
       const auto p = cal.progress();
       std::fprintf(stderr, "  [%s] scans %d frames %d keyframes %d lidar-window %d camera-window %d residual %.2f px\n",
@@ -115,13 +124,19 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
     }
   }
   const auto t0 = Clock::now();
+  const double c0 = cpu();
   galibr::CalibrationResult r = cal.finish();
   const double t_finish = seconds(Clock::now() - t0);
+  const double c_finish = cpu() - c0;
   r.timings_s["lidar"] = t_lidar;
   r.timings_s["camera"] = t_camera;
   // finish() runs the last GP-init and the refinement; the calibrator times the refinement itself.
   const double t_refine = r.timings_s.count("refine") ? r.timings_s["refine"] : 0.0;
   r.timings_s["gp_init"] = t_step + t_finish - t_refine;
+  const double c_refine = r.timings_s.count("refine_cpu") ? r.timings_s["refine_cpu"] : 0.0;
+  r.timings_s["lidar_cpu"] = c_lidar;
+  r.timings_s["camera_cpu"] = c_camera;
+  r.timings_s["gp_init_cpu"] = c_step + c_finish - c_refine;
   galibr::drivers::write_result_file(out, r);
   const auto p = cal.progress();
   std::fprintf(stderr,
@@ -129,6 +144,8 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
                "refinement %.2f s\n",
                galibr::to_string(r.status), galibr::to_string(r.reason_code), r.reason.c_str(), r.stage.c_str(),
                p.keyframes, t_lidar, t_camera, t_step + t_finish - t_refine, t_refine);
+  std::fprintf(stderr, "calibrate: CPU time: lidar %.2f s, camera %.2f s, gp-init %.2f s, refinement %.2f s\n", c_lidar,
+               c_camera, c_step + c_finish - c_refine, c_refine);
   if (!overlay.empty()) write_overlay(*seq, r, overlay);
   if (!vo.empty()) write_trajectory(cal, vo);
   return r.status == galibr::CalibrationStatus::kFailed ? 1 : 0;
