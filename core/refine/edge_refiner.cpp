@@ -504,10 +504,17 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     A.kf_ids.clear();
     B.kf_ids.clear();
     for (std::size_t i = 0; i < keyframes.size(); ++i) (i % 2 == 0 ? A : B).kf_ids.push_back(static_cast<int>(i));
-    // Each half runs every level from the same start as the full problem, independently of it.
-    // (Starting the halves from the full solution, fine levels only, was tried: on KITTI a wrong
-    // full minimum, 8.9 cm / 0.47 deg off, then held in both halves and was reported converged.)
-    const SolveOutcome sa = solve(A, T_init), sb = solve(B, T_init);
+    // Each half runs every level independently of the full problem, from the start extrinsic
+    // displaced by +offset (half A) and -offset (half B) on every axis. From one common start, a
+    // direction the edges hardly constrain stays where it started in both halves, and they agreed
+    // on a wrong value (simulated car_urban seed 2 end to end: camera z 31 cm off, halves within
+    // 1.8 cm, reported converged). Displaced starts make such a direction show as disagreement.
+    // (Starting the halves from the full solution, fine levels only, was tried too: on KITTI a
+    // wrong full minimum, 8.9 cm / 0.47 deg off, then held in both halves.)
+    Isometry3 offset = Isometry3::Identity();
+    offset.linear() = geometry::so3_exp(Vec3::Constant(config.subset_start_offset_rad));
+    offset.translation() = Vec3::Constant(config.subset_start_offset_m);
+    const SolveOutcome sa = solve(A, offset * T_init), sb = solve(B, offset.inverse() * T_init);
     const Uncertainty ua = uncertainty(A, sa), ub = uncertainty(B, sb);
     res.T_half_a = sa.T;
     res.T_half_b = sb.T;

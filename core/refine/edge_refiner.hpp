@@ -56,6 +56,11 @@ struct RefineConfig {
   int step_extensions = 3;           // an accepted step is repeated up to this often while the cost falls
   int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
+  // The halves start from the start extrinsic displaced by +/- these on every axis (camera frame,
+  // left perturbation): 2 x 4 cm x sqrt(3) = 14 cm and 0.7 deg apart, well above the subset gate
+  // (3 cm / 0.3 deg), so they agree only where the edges pull both to the same place.
+  double subset_start_offset_m = 0.04;
+  double subset_start_offset_rad = 0.2 * 3.14159265358979323846 / 180.0;
   int min_keyframes = 2;
 };
 
