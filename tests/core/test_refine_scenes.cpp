@@ -127,10 +127,10 @@ std::vector<refine::RefineKeyframe> kitti_keyframes(CameraIntrinsics* K, Isometr
 }
 
 // From GP-init-sized starts the refinement either converges within the KITTI targets or says
-// not_converged; never a wrong answer reported converged. Measured (README): start 1 is reported
-// converged (1.44/0.21/1.19 cm, 0.07/0.06/0.05 deg); starts 2 and 3 end within 3.6 cm / 0.5 deg but
-// their halves disagree by 3.4 / 11 cm, and start 4 ends in a local minimum (y +9 cm); all three are
-// rejected by the subset gate.
+// not_converged; never a wrong answer reported converged. Measured (README): starts 1 and 3 are
+// reported converged (1.44/0.21/1.19 cm, 0.07/0.06/0.05 deg and 1.07/0.99/0.89 cm, 0.16/0.00/0.07
+// deg); start 2 ends at 3.6 cm / 0.47 deg (halves disagree by 4 cm) and start 4 in a local minimum
+// (y +9 cm); both are rejected by the subset gate.
 TEST(RefineKitti, FromGpInitSizedStartsConvergedMeansWithinTargets) {
   GALIBR_REQUIRE_SHARED("kitti_raw_2011_09_26/2011_09_26/sfnd_sync");
   CameraIntrinsics K;
@@ -169,8 +169,8 @@ TEST(RefineKitti, FarStartIsNeverReportedConvergedWrong) {
 }
 
 // CI: a simulated street (car rig), 8 keyframes 0.6 s apart, each with the scans within +-0.05 s,
-// start 2 deg / 15 cm off. Measured: rotation to 0.20/0.54/0.22 deg, translation 20/5/18 cm, not
-// converged (the halves disagree by 17 cm): the translation basin is not reached on this sequence
+// start 2 deg / 15 cm off. Measured: rotation to 0.21/0.40/0.09 deg, translation 9.4/3.3/4.4 cm, not
+// converged (the halves disagree by 25 cm): the translation basin is not reached on this sequence
 // (README). Asserted: the rotation is pulled in (each axis < 0.6 deg, from 2 deg), and no wrong
 // answer is reported converged.
 TEST(RefineSim, SimulatedStreetPullsInTheRotationAndStaysHonest) {
