@@ -3,6 +3,7 @@
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/ground_window.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
+#include "core/refine/time_offset_confound.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -474,6 +475,46 @@ struct Calibrator::Impl {
     refine::apply_to_result(r, result);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;
+    if (result.status == CalibrationStatus::kConverged) check_time_offset_confound();
+  }
+
+  // LiDAR velocity at t in the LiDAR frame at t (central difference over +-50 ms of odometry).
+  bool lidar_velocity(std::int64_t t, Vec3* v) const {
+    constexpr std::int64_t kHalf = 50'000'000;
+    Isometry3 A, B, C;
+    std::size_t n;
+    if (!lidar_pose(t - kHalf, &A, &n) || !lidar_pose(t + kHalf, &B, &n) || !lidar_pose(t, &C, &n)) return false;
+    *v = C.linear().transpose() * (B.translation() - A.translation()) / (2 * 1e-9 * static_cast<double>(kHalf));
+    return true;
+  }
+
+  // A converged refinement whose translation is bounded by the time-offset confound (speed x
+  // time_offset_sigma_s) beyond the gate is not converged: edges cannot tell a lever arm from a time
+  // offset along the direction of travel.
+  void check_time_offset_confound() {
+    std::vector<Vec3> v_camera;
+    for (const auto& c : refine_candidates) {
+      Vec3 v;
+      if (lidar_velocity(c.stamp_ns, &v)) v_camera.push_back(result.T_camera_lidar.linear() * v);
+    }
+    const auto s_t = refine::time_offset_translation_sigma(v_camera, cfg.pipeline.time_offset_sigma_s);
+    const char* axes[3] = {"x", "y", "z"};
+    std::string bad;
+    for (int i = 0; i < 3; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      result.quality[std::string("time_offset_sigma_") + axes[i] + "_m"] = s_t[k];
+      result.sigma[k] = std::hypot(result.sigma[k], s_t[k]);
+      if (result.sigma[k] > cfg.refine.gates.max_sigma_translation_m)
+        bad += std::string(bad.empty() ? "" : ", ") + axes[i] + " " + std::to_string(100 * result.sigma[k]) + " cm";
+    }
+    if (bad.empty()) return;
+    result.status = CalibrationStatus::kNotConverged;
+    result.reason_code = ReasonCode::kDegenerateDirection;
+    result.reason = "edge refinement not converged: translation confounded with the LiDAR-camera time offset (+-" +
+                    std::to_string(1000 * cfg.pipeline.time_offset_sigma_s) + " ms at the rig's speed): sigma " + bad;
+    result.T_camera_lidar = result.T_camera_lidar_init;  // as for any unconfirmed refinement
+    result.sigma = gp.sigma;
+    result.translation_source = gp.translation_source;
   }
   // ---- END REFINEMENT HOOK -----------------------------------------------------------------
 

@@ -37,6 +37,10 @@ struct CalibratorPipelineConfig {
   // the LiDAR has travelled online_min_travel_m (the held keyframes are spread over the whole
   // history, so travel is what gives them different views): refine, then report. Offline (false):
   // GP-init is re-run as data arrives and refinement waits for finish().
+  // How well the LiDAR-camera time offset is known (s). The refined translation cannot be better than
+  // the rig's speed times this (core/refine/time_offset_confound.hpp); 5 ms is the daemon's clock-offset
+  // jitter bound (daemon.time_sync.max_offset_jitter_ms).
+  double time_offset_sigma_s = 0.005;
   bool conclude_online = false;
   int online_refine_keyframes = 12;
   double online_min_travel_m = 10.0;
