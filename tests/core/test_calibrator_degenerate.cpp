@@ -18,26 +18,16 @@ CalibratorConfig gp_only() {
   return c;
 }
 
-Scene street() {
-  Scene s = Scene::ground_only(11);
-  s.add_side_wall(7.0);
-  s.add_side_wall(-7.0);
-  s.add_front_wall(60.0);
-  return s;
-}
-
-const Isometry3 kRig = rig_T_camera_lidar(1.5, -2.0, 1.0, Vec3(0.25, 0.06, -0.3));
-
 }  // namespace
 
 TEST(CalibratorSynthetic, StraightDriveGivesGroundBasedInit) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
   const CalibrationResult r = cal.finish();
   ASSERT_TRUE(r.has_init) << r.reason;
   EXPECT_EQ(r.stage, "gp-init");
-  const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kRig);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kStreetRig);
   EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 1.0) << e.rpy.transpose();
   EXPECT_LT(std::abs(e.translation.y()), 0.03) << e.translation.transpose();  // camera y = height axis
   EXPECT_EQ(r.translation_source[1], "ground") << "sigma y " << r.sigma[1] << ", error " << e.translation.transpose();
@@ -51,7 +41,7 @@ TEST(CalibratorSynthetic, StraightDriveGivesGroundBasedInit) {
 TEST(CalibratorSynthetic, StandingStillIsNoMotion) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
-  drive(cal, street(), K, kRig, [](double) { return pose_at(0, 0, 1.4, 0.0); }, 3.0);
+  drive(cal, street_scene(), K, kStreetRig, [](double) { return pose_at(0, 0, 1.4, 0.0); }, 3.0);
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
   EXPECT_EQ(r.reason_code, ReasonCode::kNoMotion) << r.reason;
@@ -61,7 +51,7 @@ TEST(CalibratorSynthetic, StandingStillIsNoMotion) {
 TEST(CalibratorSynthetic, TurningOnTheSpotIsPureRotation) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(0, 0, 1.4, deg2rad(25) * t); }, 3.0);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(0, 0, 1.4, deg2rad(25) * t); }, 3.0);
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
   EXPECT_EQ(r.reason_code, ReasonCode::kPureRotation) << r.reason;
@@ -76,7 +66,7 @@ TEST(CalibratorSynthetic, CameraThatSeesNoGroundIsReported) {
   walls.planes.push_back({Vec3::UnitY(), Vec3::UnitX(), Vec3::UnitZ(), -4.0, 60});
   walls.planes.push_back({Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), 40.0, 60});
   Calibrator cal(gp_only(), K);
-  drive(cal, walls, K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 6.0);
+  drive(cal, walls, K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 6.0);
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
   EXPECT_EQ(r.reason_code, ReasonCode::kNoCameraGround) << r.reason;
@@ -86,7 +76,7 @@ TEST(CalibratorSynthetic, TooShortIsNotEnoughData) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
   EXPECT_EQ(cal.state(), CalibratorState::kIdle);
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 0.7);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0); }, 0.7);
   EXPECT_EQ(cal.state(), CalibratorState::kCollecting);
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);

@@ -13,16 +13,6 @@ using namespace galibr::test_scene;
 
 namespace {
 
-Scene street() {
-  Scene s = Scene::ground_only(11);
-  s.add_side_wall(7.0);
-  s.add_side_wall(-7.0);
-  s.add_front_wall(60.0);
-  return s;
-}
-
-const Isometry3 kRig = rig_T_camera_lidar(1.5, -2.0, 1.0, Vec3(0.25, 0.06, -0.3));
-
 bool concluded(CalibratorState s) {
   return s == CalibratorState::kConverged || s == CalibratorState::kNotConverged || s == CalibratorState::kFailed;
 }
@@ -36,7 +26,7 @@ TEST(CalibratorOnline, ConcludesByItselfOnceGpInitHoldsAndTheRigHasTravelled) {
   cfg.pipeline.online_min_travel_m = 4.0;
   Calibrator cal(cfg, K);
   // 1.2 m/s for 7 s: 8.4 m, 71 LiDAR samples. The samples carry ground only (no objects).
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
   ASSERT_TRUE(concluded(cal.state())) << "still " << to_string(cal.state()) << " at the end of the data";
   const CalibrationResult& r = cal.result();
   const int scans_taken = cal.progress().scans;  // a concluded calibrator takes no more data
@@ -54,7 +44,7 @@ TEST(CalibratorOnline, ConcludesByItselfOnceGpInitHoldsAndTheRigHasTravelled) {
 TEST(CalibratorOnline, OfflineWaitsForTheEndOfData) {
   const auto K = vga();
   Calibrator cal(CalibratorConfig{}, K);  // conclude_online = false
-  drive(cal, street(), K, kRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
   EXPECT_FALSE(concluded(cal.state())) << to_string(cal.state());
   EXPECT_GE(cal.progress().scans, 70);  // it took every sample
 }

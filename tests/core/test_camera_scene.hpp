@@ -107,6 +107,17 @@ inline Isometry3 rig_T_camera_lidar(double roll_deg, double pitch_deg, double ya
   return T_l_c.inverse();
 }
 
+// A straight street: ground, walls 7 m either side, a front wall at 60 m; and the rig the calibrator
+// tests drive through it (camera tilted 1.5/-2/1 deg, lever arm 25/6/-30 cm).
+inline Scene street_scene() {
+  Scene s = Scene::ground_only(11);
+  s.add_side_wall(7.0);
+  s.add_side_wall(-7.0);
+  s.add_front_wall(60.0);
+  return s;
+}
+inline const Isometry3 kStreetRig = rig_T_camera_lidar(1.5, -2.0, 1.0, Vec3(0.25, 0.06, -0.3));
+
 // Exact LiDAR ground sample over the world ground z = 0.
 inline LidarGroundSample lidar_sample(std::int64_t stamp, const Isometry3& T_world_lidar, bool ground = true) {
   LidarGroundSample s;
