@@ -63,9 +63,7 @@ void ScriptedEngine::step() {
 }
 
 void ScriptedEngine::advance() {
-  if (state_ == CalibratorState::kConverged || state_ == CalibratorState::kNotConverged ||
-      state_ == CalibratorState::kFailed)
-    return;
+  if (is_concluded(state_)) return;
   ++count_;
   if (count_ >= config_.finish_after) {
     finish();
@@ -80,11 +78,7 @@ void ScriptedEngine::advance() {
 
 void ScriptedEngine::finish() {
   result_ = config_.result;
-  switch (result_.status) {
-    case CalibrationStatus::kConverged: state_ = CalibratorState::kConverged; break;
-    case CalibrationStatus::kNotConverged: state_ = CalibratorState::kNotConverged; break;
-    case CalibrationStatus::kFailed: state_ = CalibratorState::kFailed; break;
-  }
+  state_ = concluded_state(result_.status);
 }
 
 void ScriptedEngine::reset() {
@@ -94,9 +88,7 @@ void ScriptedEngine::reset() {
 }
 
 double ScriptedEngine::progress_pct() const {
-  if (state_ == CalibratorState::kConverged || state_ == CalibratorState::kNotConverged ||
-      state_ == CalibratorState::kFailed)
-    return 100;
+  if (is_concluded(state_)) return 100;
   return std::clamp(100.0 * count_ / std::max(1, config_.finish_after), 0.0, 99.5);
 }
 

@@ -58,10 +58,7 @@ bool StateMachine::on_engine_state(CalibratorState engine) {
   return !was && concluded();
 }
 
-bool StateMachine::concluded() const {
-  return engine_ == CalibratorState::kConverged || engine_ == CalibratorState::kNotConverged ||
-         engine_ == CalibratorState::kFailed;
-}
+bool StateMachine::concluded() const { return is_concluded(engine_); }
 
 DaemonState StateMachine::state() const {
   if (frozen_) return DaemonState::kFrozen;

@@ -29,6 +29,20 @@ const char* to_string(CalibratorState state) {
   return "failed";
 }
 
+bool is_concluded(CalibratorState state) {
+  return state == CalibratorState::kConverged || state == CalibratorState::kNotConverged ||
+         state == CalibratorState::kFailed;
+}
+
+CalibratorState concluded_state(CalibrationStatus status) {
+  switch (status) {
+    case CalibrationStatus::kConverged: return CalibratorState::kConverged;
+    case CalibrationStatus::kNotConverged: return CalibratorState::kNotConverged;
+    case CalibrationStatus::kFailed: return CalibratorState::kFailed;
+  }
+  return CalibratorState::kFailed;
+}
+
 namespace {
 
 double median_of(std::vector<double> v) {
@@ -532,11 +546,7 @@ struct Calibrator::Impl {
       state = CalibratorState::kRefining;
       run_refinement();
     }
-    switch (result.status) {
-      case CalibrationStatus::kConverged: state = CalibratorState::kConverged; break;
-      case CalibrationStatus::kNotConverged: state = CalibratorState::kNotConverged; break;
-      case CalibrationStatus::kFailed: state = CalibratorState::kFailed; break;
-    }
+    state = concluded_state(result.status);
     prog.phase = to_string(state);
     done = true;
   }

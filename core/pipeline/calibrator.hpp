@@ -60,6 +60,10 @@ enum class CalibratorState {
   kFailed,
 };
 const char* to_string(CalibratorState state);
+// Converged, not converged or failed: the calibrator has given its answer.
+bool is_concluded(CalibratorState state);
+// The concluded state that reports a result of this status.
+CalibratorState concluded_state(CalibrationStatus status);
 
 struct CalibratorProgress {
   int scans = 0;

@@ -13,9 +13,6 @@ using namespace galibr::test_scene;
 
 namespace {
 
-bool concluded(CalibratorState s) {
-  return s == CalibratorState::kConverged || s == CalibratorState::kNotConverged || s == CalibratorState::kFailed;
-}
 
 }  // namespace
 
@@ -27,7 +24,7 @@ TEST(CalibratorOnline, ConcludesByItselfOnceGpInitHoldsAndTheRigHasTravelled) {
   Calibrator cal(cfg, K);
   // 1.2 m/s for 7 s: 8.4 m, 71 LiDAR samples. The samples carry ground only (no objects).
   drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
-  ASSERT_TRUE(concluded(cal.state())) << "still " << to_string(cal.state()) << " at the end of the data";
+  ASSERT_TRUE(is_concluded(cal.state())) << "still " << to_string(cal.state()) << " at the end of the data";
   const CalibrationResult& r = cal.result();
   const int scans_taken = cal.progress().scans;  // a concluded calibrator takes no more data
   std::printf("[ figure ] online conclusion after %d of 71 LiDAR samples: %s (%s)\n", scans_taken,
@@ -45,6 +42,6 @@ TEST(CalibratorOnline, OfflineWaitsForTheEndOfData) {
   const auto K = vga();
   Calibrator cal(CalibratorConfig{}, K);  // conclude_online = false
   drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
-  EXPECT_FALSE(concluded(cal.state())) << to_string(cal.state());
+  EXPECT_FALSE(is_concluded(cal.state())) << to_string(cal.state());
   EXPECT_GE(cal.progress().scans, 70);  // it took every sample
 }

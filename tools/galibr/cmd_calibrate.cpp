@@ -62,11 +62,6 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
   if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write overlay " + path);
 }
 
-bool concluded(galibr::CalibratorState s) {
-  return s == galibr::CalibratorState::kConverged || s == galibr::CalibratorState::kNotConverged ||
-         s == galibr::CalibratorState::kFailed;
-}
-
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
         int max_frames, int progress_every, const std::string& vo, bool online) {
   auto seq = galibr::drivers::open_sequence(dataset);
@@ -109,7 +104,7 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
     cal.step();
     t_step += seconds(Clock::now() - t0);
     c_step += cpu() - c0;
-    if (online && concluded(cal.state())) {
+    if (online && galibr::is_concluded(cal.state())) {
       std::fprintf(stderr, "calibrate: concluded online after %zu scans, %zu frames\n", si, fi);
       break;
     }
