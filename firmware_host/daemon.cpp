@@ -154,6 +154,7 @@ struct Daemon::Impl {
       else if (last_item_ns >= 0 && now - last_item_ns > idle_end_ns) {
         say(std::string(name) + ": stream silent for " + std::to_string(config.end_when_idle_ms) +
             " ms: end of the replayed data");
+        std::atomic_thread_fence(std::memory_order_release);  // items published before are seen with `ended`
         counters.ended.set(1);
         break;
       }
@@ -171,6 +172,7 @@ struct Daemon::Impl {
     setup_thread("galibr-lidar-fe", config.lidar_frontend_thread);
     while (!stop_frontend.load(std::memory_order_acquire)) {
       const bool source_ended = lidar_counters.ended.get() != 0;
+      std::atomic_thread_fence(std::memory_order_acquire);  // pairs with the fence before `ended` is set
       if (frontend->iterate()) continue;
       if (source_ended) {  // read before the empty poll: nothing can follow
         frontend_ended.store(true, std::memory_order_release);
@@ -236,6 +238,7 @@ struct Daemon::Impl {
       // End-of-data flags are read before draining, so that nothing published before them is missed.
       const bool lidar_done = !with_lidar || frontend_ended.load(std::memory_order_acquire);
       const bool camera_done = !with_camera || camera_counters.ended.get() != 0;
+      std::atomic_thread_fence(std::memory_order_acquire);  // pairs with the fence before `ended` is set
       std::uint32_t idx;
       while (samples.try_receive(&idx)) {
         worked = true;

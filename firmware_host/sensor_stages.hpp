@@ -7,6 +7,7 @@
 #include "rt/counter.hpp"
 #include "rt/object_pool.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <type_traits>
 
@@ -48,7 +49,10 @@ class SensorStage {
     const PollResult r = poll(slot, timeout_ns);
     counters_.source_dropped.set(source_.counters().packets_dropped);
     if (r == PollResult::kError) counters_.source_errors.add();
-    if (r == PollResult::kEnd) counters_.ended.set(1);
+    if (r == PollResult::kEnd) {
+      std::atomic_thread_fence(std::memory_order_release);  // items published before are seen with `ended`
+      counters_.ended.set(1);
+    }
     if (r != PollResult::kData) return r;
     const std::uint32_t next = channel_.acquire();
     if (next == rt::ObjectPool<Slot>::kNone) {
