@@ -19,7 +19,9 @@ std::unique_ptr<Scenario> make_scenario(const SimPreset& preset, std::uint64_t s
   const int n = frames > 0 ? frames : preset.frames;
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / preset.lidar_rate_hz));
   for (int k = 0; k < n; ++k) s->scan_stamps_ns.push_back(s->t0_ns + k * period);
-  s->image_stamps_ns = s->scan_stamps_ns;
+  // KITTI's camera is triggered when the spinning LiDAR faces forward, half a rotation after the
+  // scan's first column (at the rear); the KITTI readers rely on that (scan start = image - period/2).
+  for (const std::int64_t t : s->scan_stamps_ns) s->image_stamps_ns.push_back(t + period / 2);
   Rng rng(stream_id(seed, 0x7133));
   const auto cam_period = static_cast<std::int64_t>(std::llround(1e9 / preset.camera_rate_hz));
   const auto phase = static_cast<std::int64_t>(rng.uniform(0.1, 0.9) * static_cast<double>(cam_period));

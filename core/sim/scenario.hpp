@@ -24,8 +24,8 @@ struct Scenario {
   SimPreset preset;
   std::uint64_t seed = 0;
   std::int64_t t0_ns = 10'000'000'000;
-  std::vector<std::int64_t> scan_stamps_ns;
-  std::vector<std::int64_t> image_stamps_ns;  // KITTI layout, one per scan
+  std::vector<std::int64_t> scan_stamps_ns;   // first column of each scan (at the rear)
+  std::vector<std::int64_t> image_stamps_ns;  // KITTI layout, one per scan: scan stamp + period/2 (LiDAR facing forward)
   std::vector<std::int64_t> frame_stamps_ns;  // recording camera
   World world;
   Trajectory trajectory;  // points into world.terrain(): Scenario is neither copied nor moved

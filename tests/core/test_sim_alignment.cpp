@@ -18,6 +18,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
+#include <string>
+#include <vector>
 
 namespace galibr::sim {
 namespace {
@@ -110,48 +113,54 @@ Isometry3 perturbed(const Isometry3& T, const Vec3& rot, const Vec3& trans) {
   return D * T;
 }
 
-// Pools the edge points of several scan/image pairs of one sequence (a single pair of a sparse
-// scene holds too few silhouettes for a stable figure).
-void check_preset(const std::string& name, std::uint64_t seed) {
+// Pools the edge points of several scan/image pairs of two sequences: a single pair of a sparse
+// scene holds too few silhouettes for a stable figure, and which silhouettes a sequence's camera
+// sees (view-independent box edges or curved ones) moves one sequence's share by +-0.2.
+void check_preset(const std::string& name, std::initializer_list<std::uint64_t> seeds) {
   constexpr int kPairs = 3;
-  const auto s = make_scenario(make_preset(name), seed, kPairs + 1);
-  const double deg = geometry::deg2rad(1.0);
-  const Isometry3 T = s->T_camera_lidar;
-  const std::vector<Isometry3> candidates = {T, perturbed(T, Vec3(0, deg, 0), Vec3::Zero()),
-                                             perturbed(T, Vec3(deg, 0, 0), Vec3::Zero()),
-                                             perturbed(T, Vec3::Zero(), Vec3(0.05, 0, 0)),
-                                             perturbed(T, Vec3::Zero(), Vec3(0, 0.05, 0))};
-  std::vector<std::vector<int>> dist(candidates.size());
-  for (int k = 1; k <= kPairs; ++k) {
-    const SimScan scan = simulate_scan(s->world, s->trajectory, s->rays, s->preset.lidar_noise, s->preset.style,
-                                       s->scan_stamps_ns[k], s->t0_ns, s->scan_seed(k));
-    const std::vector<EdgePoint> pts = occlusion_edges(*s, scan);
-    const std::int64_t t_img = s->image_stamps_ns[k];
-    const cv::Mat image = render(s->world, s->preset.style, s->camera, s->sim_T_camera(t_img), s->image_seed(k));
-    cv::Mat gray, blurred, gx;
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    cv::GaussianBlur(gray, blurred, cv::Size(5, 5), 1.0);
-    cv::Sobel(blurred, gx, CV_32F, 1, 0, 3);
-    for (std::size_t c = 0; c < candidates.size(); ++c) edge_distances(*s, pts, gx, t_img, candidates[c], dist[c]);
-    if (std::getenv("SIM_ALIGN_DEBUG") && k == 1) {
-      cv::Mat vis = image.clone();
-      const Isometry3 Tc = T * s->sim_T_lidar(t_img).inverse();
-      for (const auto& p : pts) {
-        const Vec3 c = Tc * p.world;
-        if (c.z() < 0.5) continue;
-        cv::circle(vis, cv::Point2d(s->camera.intrinsics.fx * c.x() / c.z() + s->camera.intrinsics.cx,
-                                    s->camera.intrinsics.fy * c.y() / c.z() + s->camera.intrinsics.cy),
-                   2, cv::Scalar(255, 255, 0), -1);
+  constexpr std::size_t kCandidates = 5;  // truth, 1 deg yaw, 1 deg pitch, 5 cm x, 5 cm y
+  std::vector<std::vector<int>> dist(kCandidates);
+  int sequences = 0;
+  for (const std::uint64_t seed : seeds) {
+    ++sequences;
+    const auto s = make_scenario(make_preset(name), seed, kPairs + 1);
+    const double deg = geometry::deg2rad(1.0);
+    const Isometry3 T = s->T_camera_lidar;
+    const std::vector<Isometry3> candidates = {T, perturbed(T, Vec3(0, deg, 0), Vec3::Zero()),
+                                               perturbed(T, Vec3(deg, 0, 0), Vec3::Zero()),
+                                               perturbed(T, Vec3::Zero(), Vec3(0.05, 0, 0)),
+                                               perturbed(T, Vec3::Zero(), Vec3(0, 0.05, 0))};
+    for (int k = 1; k <= kPairs; ++k) {
+      const SimScan scan = simulate_scan(s->world, s->trajectory, s->rays, s->preset.lidar_noise, s->preset.style,
+                                         s->scan_stamps_ns[k], s->t0_ns, s->scan_seed(k));
+      const std::vector<EdgePoint> pts = occlusion_edges(*s, scan);
+      const std::int64_t t_img = s->image_stamps_ns[k];
+      const cv::Mat image = render(s->world, s->preset.style, s->camera, s->sim_T_camera(t_img), s->image_seed(k));
+      cv::Mat gray, blurred, gx;
+      cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+      cv::GaussianBlur(gray, blurred, cv::Size(5, 5), 1.0);
+      cv::Sobel(blurred, gx, CV_32F, 1, 0, 3);
+      for (std::size_t c = 0; c < candidates.size(); ++c) edge_distances(*s, pts, gx, t_img, candidates[c], dist[c]);
+      if (std::getenv("SIM_ALIGN_DEBUG") && k == 1) {
+        cv::Mat vis = image.clone();
+        const Isometry3 Tc = T * s->sim_T_lidar(t_img).inverse();
+        for (const auto& p : pts) {
+          const Vec3 c = Tc * p.world;
+          if (c.z() < 0.5) continue;
+          cv::circle(vis, cv::Point2d(s->camera.intrinsics.fx * c.x() / c.z() + s->camera.intrinsics.cx,
+                                      s->camera.intrinsics.fy * c.y() / c.z() + s->camera.intrinsics.cy),
+                     2, cv::Scalar(255, 255, 0), -1);
+        }
+        cv::imwrite("/tmp/align_" + name + "_" + std::to_string(seed) + ".png", vis);
       }
-      cv::imwrite("/tmp/align_" + name + ".png", vis);
     }
   }
   const Figure truth = summarise(dist[0]), yaw1 = summarise(dist[1]), pitch1 = summarise(dist[2]),
                tx5 = summarise(dist[3]), ty5 = summarise(dist[4]);
-  std::printf("[sim alignment] %s seed %llu: %d edge points; distance to the nearest image edge along the row, mean "
+  std::printf("[sim alignment] %s, %d sequences: %d edge points; distance to the nearest image edge along the row, mean "
               "(median) [share within 2 px]: truth %.2f (%.0f) [%.2f] px, 1deg yaw %.2f (%.0f) [%.2f], 1deg pitch %.2f "
               "(%.0f) [%.2f], 5cm x %.2f (%.0f) [%.2f], 5cm y %.2f (%.0f) [%.2f]\n",
-              name.c_str(), static_cast<unsigned long long>(seed), truth.points, truth.mean_px, truth.median_px,
+              name.c_str(), sequences, truth.points, truth.mean_px, truth.median_px,
               truth.within_2px, yaw1.mean_px, yaw1.median_px, yaw1.within_2px, pitch1.mean_px, pitch1.median_px,
               pitch1.within_2px, tx5.mean_px, tx5.median_px, tx5.within_2px, ty5.mean_px, ty5.median_px, ty5.within_2px);
   // Row search: only horizontal image offsets (yaw, camera-x translation) are measured; the
@@ -164,16 +173,16 @@ void check_preset(const std::string& name, std::uint64_t seed) {
 }
 
 TEST(SimAlignment, QuadrupedForestEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
-  for (std::uint64_t seed : {4, 9}) check_preset("quadruped_forest", seed);
+  check_preset("quadruped_forest", {4, 9});
 }
 TEST(SimAlignment, CarUrbanEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
-  for (std::uint64_t seed : {4, 9}) check_preset("car_urban", seed);
+  check_preset("car_urban", {4, 9});
 }
 TEST(SimAlignment, QuadrupedRoughEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
-  for (std::uint64_t seed : {4, 9}) check_preset("quadruped_rough", seed);
+  check_preset("quadruped_rough", {4, 9});
 }
 TEST(SimAlignment, CarRuralEdgesMeetImageEdgesOnlyWithTheTrueExtrinsic) {
-  for (std::uint64_t seed : {4, 9}) check_preset("car_rural", seed);
+  check_preset("car_rural", {4, 9});
 }
 
 }  // namespace

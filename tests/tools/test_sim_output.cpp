@@ -72,7 +72,6 @@ TEST(SimOutput, KittiLayoutTruthAndRecordingAreComplete) {
   EXPECT_EQ(lines(calib).size(), 4u);
   EXPECT_EQ(calib.find("Tr"), std::string::npos) << "the truth must stay out of calib.txt";
   EXPECT_EQ(lines(slurp(out / "kitti/times.txt")).size(), 4u);
-  EXPECT_EQ(lines(slurp(out / "kitti/times_camera.txt")).size(), 4u);
   for (int k = 0; k < 4; ++k) {
     char name[32];
     std::snprintf(name, sizeof name, "%06d", k);

@@ -1,6 +1,6 @@
 #pragma once
 // `galibr sim`: generates one simulated sequence into a folder (see README "Simulator"):
-//   DIR/kitti/      KITTI odometry layout (calib.txt without Tr, times.txt, times_camera.txt,
+//   DIR/kitti/      KITTI odometry layout (calib.txt without Tr, times.txt = image instants,
 //                   velodyne/%06d.bin, image_2/%06d.png)
 //   DIR/recording/  onboard recording (lidar.pcap, lidar.json, camera.yaml, frames/%06d.png,
 //                   frames/timestamps.txt) — Ouster presets only

@@ -37,8 +37,9 @@ void write_kitti_static(const fs::path& dir, const sim::Scenario& s) {
     calib += buf;
   }
   drivers::write_file_atomic(dir / "calib.txt", calib);
-  drivers::write_file_atomic(dir / "times.txt", seconds_lines(s.scan_stamps_ns, s.scan_stamps_ns.front()));
-  drivers::write_file_atomic(dir / "times_camera.txt", seconds_lines(s.image_stamps_ns, s.scan_stamps_ns.front()));
+  // KITTI odometry's times.txt holds the camera instants, when the LiDAR faces forward; the readers
+  // put each scan's start half a period earlier, which is the simulated scan stamp.
+  drivers::write_file_atomic(dir / "times.txt", seconds_lines(s.image_stamps_ns, s.scan_stamps_ns.front()));
 }
 
 std::string kitti_scan_bytes(const sim::SimScan& scan, const sim::LidarRays& rays, const PointFn& point) {

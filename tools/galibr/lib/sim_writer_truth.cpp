@@ -66,8 +66,8 @@ void write_truth(const fs::path& dir, const sim::Scenario& s) {
   std::snprintf(buf, sizeof buf, "seed: %llu\n", static_cast<unsigned long long>(s.seed));
   y += buf;
   y += "# Poses: KITTI format (3x4 row-major a line), world = LiDAR frame at scan 0.\n";
-  y += "lidar_poses: lidar_poses.txt      # T_world_lidar at each scan stamp (times.txt)\n";
-  y += "camera_poses: camera_poses.txt    # T_world_camera at each kitti/image_2 image (times_camera.txt)\n";
+  y += "lidar_poses: lidar_poses.txt      # T_world_lidar at each scan start (times.txt - period/2)\n";
+  y += "camera_poses: camera_poses.txt    # T_world_camera at each kitti/image_2 image (times.txt)\n";
   y += "frame_poses: frame_poses.txt      # T_world_camera at each recording/frames image (timestamps.txt)\n";
   y += "# per scan: height of the LiDAR above the terrain along the local ground normal (m), that normal\n";
   y += "# in the LiDAR frame, roll/pitch of the LiDAR relative to the local plane (rad).\n";
