@@ -89,6 +89,7 @@ struct Calibrator::Impl {
   std::unique_ptr<camera::MonocularSfm> sfm;
   std::unique_ptr<gpinit::LidarFrontend> lidar;
   std::deque<LidarGroundSample> samples;
+  std::deque<double> samples_travel;  // LiDAR path length (m) from the first sample to each sample
   std::deque<camera::FinalKeyframe> pending;
   std::vector<ReadyKeyframe> ready;
   std::map<std::uint32_t, KeyframeImage> window_images;
@@ -113,6 +114,7 @@ struct Calibrator::Impl {
     sfm = std::make_unique<camera::MonocularSfm>(cfg.sfm, intrinsics);
     lidar.reset();  // built on the first add_scan(): callers feeding samples never pay for it
     samples.clear();
+    samples_travel.clear();
     pending.clear();
     ready.clear();
     window_images.clear();
@@ -147,8 +149,22 @@ struct Calibrator::Impl {
     }
     prog.lidar_window_fill = s.window_fill;
     samples.push_back(std::move(s));
-    while (static_cast<int>(samples.size()) > cfg.pipeline.max_lidar_samples) samples.pop_front();
+    samples_travel.push_back(lidar_travel);
+    while (static_cast<int>(samples.size()) > cfg.pipeline.max_lidar_samples) {
+      samples.pop_front();
+      samples_travel.pop_front();
+    }
     ++prog.scans;
+  }
+
+  // LiDAR path length up to the last sample at or before `t`: decisions taken at a keyframe use
+  // this, not the travel so far, so that they do not depend on how far the LiDAR stream has run
+  // ahead of the camera (in the daemon it lags; offline it is interleaved by time).
+  double travel_at(std::int64_t t) const {
+    const auto it = std::upper_bound(samples.begin(), samples.end(), t,
+                                     [](std::int64_t v, const LidarGroundSample& s) { return v < s.stamp_ns; });
+    if (it == samples.begin()) return 0.0;
+    return samples_travel[static_cast<std::size_t>(it - samples.begin()) - 1];
   }
 
   // LiDAR pose at `t` by interpolation; false when t is not bracketed.
@@ -246,6 +262,7 @@ struct Calibrator::Impl {
       r.kf = std::move(kf);
       pending.pop_front();
       ready.push_back(std::move(r));
+      if (!final_pass && on_keyframe_ready()) break;  // concluded online
     }
     // Heavy per-scan vectors are only needed around keyframes not yet ready.
     std::int64_t keep_from = samples.empty() ? 0 : samples.back().stamp_ns;
@@ -538,7 +555,7 @@ struct Calibrator::Impl {
   bool ready_to_conclude_online() const {
     return cfg.pipeline.conclude_online && have_gp && camera_window_held && !stop_after_gpinit() &&
            static_cast<int>(refine_candidates.size()) >= cfg.pipeline.online_refine_keyframes &&
-           lidar_travel >= cfg.pipeline.online_min_travel_m;
+           !ready.empty() && travel_at(ready.back().kf.stamp_ns) >= cfg.pipeline.online_min_travel_m;
   }
 
   void conclude() {
@@ -551,10 +568,11 @@ struct Calibrator::Impl {
     done = true;
   }
 
-  void step() {
-    if (done) return;
-    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
-    move_pending_to_ready(false);
+  // Everything that is decided while data streams in (GP-init reruns, the online conclusion) is
+  // decided here, once per keyframe as it becomes ready, from the keyframes ready so far: the same
+  // data gives the same decisions whether step() runs after every input (offline) or after a batch
+  // of them (the daemon's calibration thread). Returns true when the calibration concluded.
+  bool on_keyframe_ready() {
     const int n = static_cast<int>(ready.size());
     if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
       state = CalibratorState::kWaitingForAlignment;
@@ -568,15 +586,22 @@ struct Calibrator::Impl {
         if (stop_after_gpinit()) {
           state = CalibratorState::kConverged;
           done = true;
-        } else {
-          state = CalibratorState::kRefining;
+          return true;
         }
+        state = CalibratorState::kRefining;
       }
     }
     if (ready_to_conclude_online()) {
       conclude();
-      return;
+      return true;
     }
+    return false;
+  }
+
+  void step() {
+    if (done) return;
+    for (auto& kf : sfm->take_finalized()) pending.push_back(std::move(kf));
+    move_pending_to_ready(false);
     prog.phase = to_string(state);
   }
 

@@ -6,13 +6,67 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 using namespace galibr;
 using namespace galibr::test_scene;
 
 namespace {
 
+// One input of a recorded run: a LiDAR sample or a camera frame.
+struct Input {
+  bool lidar = false;
+  std::int64_t stamp_ns = 0;
+  LidarGroundSample sample;
+  CameraFrame frame;
+};
+
+// The street drive of the tests below, recorded once (rendering is the slow part).
+std::vector<Input> record_drive(const CameraIntrinsics& K, double duration_s) {
+  const Scene scene = street_scene();
+  const auto pose = [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); };
+  const Isometry3 T_l_c = kStreetRig.inverse();
+  std::vector<Input> in;
+  for (int li = 0; 0.013 + li / 10.0 <= duration_s; ++li) {
+    const double t = 0.013 + li / 10.0;
+    Input x;
+    x.lidar = true;
+    x.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+    x.sample = lidar_sample(x.stamp_ns, pose(t), scene.ground);
+    in.push_back(std::move(x));
+  }
+  for (int ci = 0; ci / 30.0 <= duration_s; ++ci) {
+    Input x;
+    x.stamp_ns = static_cast<std::int64_t>(ci / 30.0 * 1e9);
+    x.frame.stamp_ns = x.stamp_ns;
+    x.frame.index = static_cast<std::uint32_t>(ci);
+    x.frame.image = render(scene, K, pose(ci / 30.0) * T_l_c);
+    in.push_back(std::move(x));
+  }
+  return in;
+}
+
+// Feeds `in` with each LiDAR sample delivered `lidar_delay_s` late (the daemon's front-end thread
+// hands a scan over after it ends and is processed), calling step() after every `batch` inputs.
+void feed(Calibrator& cal, std::vector<Input> in, double lidar_delay_s, int batch) {
+  const auto delay = static_cast<std::int64_t>(lidar_delay_s * 1e9);
+  std::stable_sort(in.begin(), in.end(), [&](const Input& a, const Input& b) {
+    return a.stamp_ns + (a.lidar ? delay : 0) < b.stamp_ns + (b.lidar ? delay : 0);
+  });
+  int since_step = 0;
+  for (const Input& x : in) {
+    if (x.lidar) cal.add_lidar_sample(x.sample);
+    else cal.add_frame(x.frame);
+    if (++since_step == batch) {
+      cal.step();
+      since_step = 0;
+    }
+  }
+  cal.step();
+}
 
 }  // namespace
 
@@ -44,4 +98,30 @@ TEST(CalibratorOnline, OfflineWaitsForTheEndOfData) {
   drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
   EXPECT_FALSE(is_concluded(cal.state())) << to_string(cal.state());
   EXPECT_GE(cal.progress().scans, 70);  // it took every sample
+}
+
+// The daemon must conclude exactly as `galibr calibrate --online` does on the same data, although
+// its LiDAR samples arrive late (after the front-end thread) and its calibration thread steps the
+// calibrator once per drained batch: GP-init reruns and the conclusion are decided per keyframe,
+// from the keyframes ready so far, never from how much data happens to have arrived.
+TEST(CalibratorOnline, SameDecisionsWhateverTheArrivalOrderAndStepCadence) {
+  const auto K = vga();
+  const std::vector<Input> in = record_drive(K, 7.0);
+  CalibratorConfig cfg;
+  cfg.pipeline.conclude_online = true;
+  cfg.pipeline.online_min_travel_m = 4.0;
+  Calibrator offline(cfg, K), daemon_like(cfg, K);
+  feed(offline, in, 0.0, 1);
+  feed(daemon_like, in, 0.25, 7);
+  ASSERT_TRUE(is_concluded(offline.state())) << to_string(offline.state());
+  ASSERT_EQ(offline.state(), daemon_like.state());
+  const CalibrationResult &a = offline.result(), &b = daemon_like.result();
+  EXPECT_EQ(a.reason_code, b.reason_code) << a.reason << " | " << b.reason;
+  EXPECT_EQ(a.stage, b.stage);
+  ASSERT_EQ(a.has_init, b.has_init);
+  EXPECT_EQ(a.camera_frames_used, b.camera_frames_used);
+  EXPECT_LT((a.T_camera_lidar_init.matrix() - b.T_camera_lidar_init.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((a.T_camera_lidar.matrix() - b.T_camera_lidar.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  std::printf("[ figure ] offline and daemon-like feeding concluded alike: %s (%s), %d keyframes\n",
+              to_string(a.status), a.reason.c_str(), a.camera_frames_used);
 }
