@@ -94,8 +94,18 @@ int main(int argc, char** argv) {
     config.estimate_clock_offset = false;
     std::cerr << "galibrd: camera frames:DIR stamps are on the LiDAR clock; time_sync mode 'none' used\n";
   }
+  // A source that knows its camera (a recording's camera.yaml) overrides the rig config's model:
+  // the frames were taken with that camera. The frame slots take its image size.
   CameraIntrinsics intrinsics = config.intrinsics;
-  if (camera) camera->intrinsics(&intrinsics);
+  if (camera && camera->intrinsics(&intrinsics)) {
+    if (intrinsics.width != config.camera_width || intrinsics.height != config.camera_height ||
+        intrinsics.fx != config.intrinsics.fx || intrinsics.fy != config.intrinsics.fy)
+      std::cerr << "galibrd: camera model from the source (" << intrinsics.width << "x" << intrinsics.height
+                << ", fx " << intrinsics.fx << ") replaces the config's (" << config.camera_width << "x"
+                << config.camera_height << ", fx " << config.intrinsics.fx << ")\n";
+    config.camera_width = intrinsics.width;
+    config.camera_height = intrinsics.height;
+  }
 
   std::unique_ptr<drivers::can::CanBus> bus;
   try {

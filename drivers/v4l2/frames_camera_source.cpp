@@ -14,7 +14,12 @@ namespace galibr::drivers {
 using galibr::firmware::PollResult;
 
 FramesCameraSource::FramesCameraSource(std::filesystem::path recording_dir, bool gray, LidarClockFeed& clock)
-    : dir_(std::move(recording_dir)), gray_(gray), clock_(clock) {}
+    : dir_(std::move(recording_dir)), gray_(gray), clock_(clock) {
+  // The recording's own camera model, known before open(): the daemon sizes its frame slots and
+  // builds its calibrator from it before the camera thread opens the source.
+  const auto yaml = dir_ / "camera.yaml";
+  if (std::filesystem::exists(yaml)) intrinsics_ = read_camera_info_yaml(yaml);
+}
 
 std::string FramesCameraSource::describe() const {
   return "frames " + dir_.string() + " (" + std::to_string(log_.images.size()) +
@@ -26,8 +31,6 @@ void FramesCameraSource::open() {
   log_ = read_frame_log(dir_ / "frames");
   if (log_.images.empty()) throw InputError((dir_ / "frames").string(), "no frames in the recording");
   release_.emplace(log_.stamps_ns);
-  const auto yaml = dir_ / "camera.yaml";
-  if (std::filesystem::exists(yaml)) intrinsics_ = read_camera_info_yaml(yaml);
 }
 
 bool FramesCameraSource::intrinsics(galibr::CameraIntrinsics* out) const {

@@ -59,10 +59,13 @@ TEST(FramesCameraSource, FramesWaitForTheLidarClockAndCarryTheirRecordedStamps) 
 
   dr::LidarClockFeed feed;
   dr::FramesCameraSource src(dir, /*gray=*/true, feed);
-  src.open();
+  // The recording's camera model is known before open(): galibrd builds its calibrator and sizes its
+  // frame slots before the camera thread opens the source (it once used the rig config's model).
   galibr::CameraIntrinsics got;
   ASSERT_TRUE(src.intrinsics(&got));
   EXPECT_DOUBLE_EQ(got.fx, 50);
+  EXPECT_EQ(got.width, 64);
+  src.open();
   galibr::CameraFrame frame;
   frame.image.create(48, 64, CV_8UC1);
   std::int64_t arrival = 0;
