@@ -101,7 +101,9 @@ SimPreset car_base() {
 
 }  // namespace
 
-std::vector<std::string> preset_names() { return {"quadruped_forest", "quadruped_rough", "car_rural", "car_urban"}; }
+std::vector<std::string> preset_names() {
+  return {"quadruped_forest", "quadruped_rough", "car_rural", "car_urban", "rover_yard"};
+}
 
 SimPreset make_preset(const std::string& name) {
   if (name == "quadruped_forest") {
@@ -160,6 +162,29 @@ SimPreset make_preset(const std::string& name) {
     p.world.urban.enabled = true;
     p.motion.speed = 6.0;
     p.motion.yaw_rate_amplitude = 0.04;
+    return p;
+  }
+  if (name == "rover_yard") {
+    // A wheeled ground robot: OS0-128 at 0.9 m, D435i, 1.5 m/s on a gently rolling yard with trees,
+    // rocks and poles; no gait, only the chassis' small pitch/roll on the terrain.
+    SimPreset p = quadruped_base();
+    p.name = name;
+    p.terrain.relief_amplitude = 0.5;
+    p.terrain.relief = {40.0, 3, 0.45, 2.0};
+    p.terrain.roughness_amplitude = 0.01;
+    p.world.natural.trees_per_100m2 = 0.8;
+    p.world.natural.rocks_per_100m2 = 0.6;
+    p.world.natural.bushes_per_100m2 = 0.6;
+    p.world.natural.poles_per_100m2 = 0.15;
+    p.style.grass_fraction = 0.5;
+    p.world.corridor = 2.2;
+    p.motion.speed = 1.5;
+    p.motion.sensor_height = 0.9;
+    p.motion.footprint_length = 0.9;
+    p.motion.footprint_width = 0.6;
+    p.motion.gait_roll_amplitude = 0.0;
+    p.motion.gait_pitch_amplitude = 0.0;
+    p.motion.gait_bob_amplitude = 0.0;
     return p;
   }
   std::string known;

@@ -1,5 +1,5 @@
 // Hardware-in-the-loop replay, end to end, as separate processes on loopback:
-//   galibr sim (quadruped_forest, seed 1, 120 frames) -> TMP/recording
+//   galibr sim (rover_yard: OS0-128 + D435i on a wheeled robot, seed 1, 120 frames) -> TMP/recording
 //   galibrd --lidar udp:127.0.0.1:PORT --camera frames:TMP/recording --can log:TMP/can.log
 //           --end-when-idle 2 --exit-when-done
 //   galibr replay TMP/recording --to 127.0.0.1:PORT --rate 0.5 (original timing, half speed)
@@ -88,9 +88,11 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   if (run({galibr.string(), "replay", "--help"}, tmp / "replay_help.txt", std::chrono::seconds(30)) != 0)
     GTEST_SKIP() << "`galibr replay` not available";
 
-  // 1. Simulated recording: the demo's quadruped in a forest, long enough for GP-init.
+  // 1. Simulated recording: a wheeled robot with the quadruped's sensors (OS0-128 + D435i) in a yard,
+  //    long enough for GP-init to hold and the refinement to run, so that the daemon's GP-init is
+  //    compared with the offline one. (The quadruped presets' GP-init does not hold yet: issue 3.)
   const std::string frames_arg = "120";
-  ASSERT_EQ(run({galibr.string(), "sim", "--preset", "quadruped_forest", "--seed", "1", "--frames", frames_arg, "--out",
+  ASSERT_EQ(run({galibr.string(), "sim", "--preset", "rover_yard", "--seed", "1", "--frames", frames_arg, "--out",
                  tmp.string(), "--no-kitti"},
                 tmp / "sim.txt", std::chrono::seconds(600)),
             0)
@@ -103,6 +105,11 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   //    replay's end is the end of the data (--end-when-idle): the daemon then concludes on what it has.
   std::string cfg = slurp(fs::path(GALIBR_SOURCE_DIR) / "config/quadruped_os0_d435i.yaml");
   if (const auto at = cfg.find("mode: estimate"); at != std::string::npos) cfg.replace(at, 14, "mode: none    ");
+  // Deeper frame/sample rings than the rig's: this test compares results on identical data, so a
+  // loaded CI machine must not make the calibration thread drop input while GP-init runs. Keeping up
+  // at 1x with the rig's rings is a figure (tools/hil_realtime.sh), not this test.
+  for (const char* key : {"frame_slots: 16", "sample_slots: 16"})
+    if (const auto at = cfg.find(key); at != std::string::npos) cfg.replace(at + std::string(key).size() - 2, 2, "64");
   std::ofstream(tmp / "rig.yaml") << cfg;
   const int port = free_udp_port();
   const Child daemon = spawn({galibrd.string(), "--config", (tmp / "rig.yaml").string(), "--lidar",
@@ -148,7 +155,8 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   std::printf("[ figure ] HIL 0.5x: %lu scans (%lu dropped), front end %lu processed (%.1f ms mean, %.1f ms max, "
               "%lu samples dropped), %lu frames (%lu dropped)\n",
               scans, scans_dropped, processed, mean_ms, max_ms, samples_dropped, frames, frames_dropped);
-  EXPECT_EQ(scans + scans_dropped, 120u);
+  // The daemon stops once it has concluded (--exit-when-done): it may not see the last scans.
+  EXPECT_LE(scans + scans_dropped, 120u);
   EXPECT_EQ(scans_dropped, 0u);
   EXPECT_EQ(processed, scans);
   EXPECT_EQ(samples_dropped, 0u);
@@ -191,7 +199,13 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
                 tmp / "calibrate.txt", std::chrono::seconds(600)),
             0)
       << slurp(tmp / "calibrate.txt");
-  std::printf("%s", slurp(tmp / "calibrate.txt").c_str());
+  const std::string offline_log = slurp(tmp / "calibrate.txt");
+  std::printf("%s", offline_log.c_str());
+  // The daemon must have received at least the data the offline run concluded on.
+  unsigned long offline_scans = 120;
+  if (const auto at = offline_log.find("concluded online after "); at != std::string::npos)
+    std::sscanf(offline_log.c_str() + at, "concluded online after %lu", &offline_scans);
+  EXPECT_GE(scans, offline_scans) << "the daemon concluded on less data than the offline run";
   const YAML::Node off = YAML::LoadFile((tmp / "offline.yaml").string());
   const std::string status = off["status"].as<std::string>();
   const int expected_state = status == "converged" ? 4 : status == "not_converged" ? 5 : 6;
@@ -213,26 +227,25 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
     EXPECT_LT(dt, max_dt_m) << what;
     EXPECT_LT(dr, max_dr_deg) << what;
   };
-  // Same data, same pipeline: a converged result must agree to 1 cm / 0.2 deg. A not-converged
-  // GP-init may be poorly determined (that is why it did not converge); it must agree within its
-  // own reported spread (3 sigma of the offline run).
-  const auto sigma = [&](const char* key) { return off["sigma"][key].as<double>(); };
-  const double spread_m = 3 * std::sqrt(std::pow(sigma("x_m"), 2) + std::pow(sigma("y_m"), 2) + std::pow(sigma("z_m"), 2));
-  const double spread_deg = 3 * 180 / M_PI *
-                            std::sqrt(std::pow(sigma("roll_rad"), 2) + std::pow(sigma("pitch_rad"), 2) +
-                                      std::pow(sigma("yaw_rad"), 2));
+  // Same data, same pipeline, and the calibrator decides per keyframe (never on how much data has
+  // arrived, which differs: the daemon's LiDAR samples arrive after its front-end thread): with no
+  // drops the daemon's GP-init equals the offline one, converged or not.
   // The daemon's own record of its concluded attempt (every attempt, converged or not).
   const fs::path attempt = tmp / "state" / "last_attempt.yaml";
   ASSERT_TRUE(fs::exists(attempt)) << daemon_log;
   const YAML::Node mine = YAML::LoadFile(attempt.string());
   EXPECT_EQ(mine["status"].as<std::string>(), status);
+  EXPECT_EQ(static_cast<bool>(off["T_camera_lidar_init"]), static_cast<bool>(mine["T_camera_lidar_init"]))
+      << "one of the daemon and the offline run has a GP-init and the other not";
   if (off["T_camera_lidar_init"] && mine["T_camera_lidar_init"]) {
     const Eigen::Matrix4d T = matrix(mine["T_camera_lidar_init"]);
-    if (status == "converged")
-      compare("GP-init", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(), matrix(off["T_camera_lidar_init"]), 0.01, 0.2);
-    else
-      compare("GP-init (not converged)", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(),
-              matrix(off["T_camera_lidar_init"]), std::max(0.01, spread_m), std::max(0.2, spread_deg));
+    compare("GP-init", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(), matrix(off["T_camera_lidar_init"]), 0.001,
+            0.01);
+  }
+  {  // the reported extrinsic of the attempt (refined, or GP-init when refinement was refused)
+    const Eigen::Matrix4d T = matrix(mine["T_camera_lidar"]);
+    compare("attempt's extrinsic", T.topRightCorner<3, 1>(), T.topLeftCorner<3, 3>(), matrix(off["T_camera_lidar"]), 0.001,
+            0.01);
   }
   if (status != "converged") {
     EXPECT_TRUE(last_result.empty()) << "a not-converged calibration must not be reported on CAN";
