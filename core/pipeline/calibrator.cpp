@@ -3,6 +3,7 @@
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/ground_window.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
+#include "core/gpinit/motion_direction.hpp"
 #include "core/refine/time_offset_confound.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -323,6 +324,10 @@ struct Calibrator::Impl {
     wc.max_normal_std_deg = 3.0;
     wc.max_heading_std_deg = 20.0;
     gpinit::GroundWindow window(wc);
+    // Camera path per SfM segment (raw SfM frame and scale: only directions are taken from it).
+    std::vector<gpinit::PathPose> path(ready.size());
+    for (std::size_t i = 0; i < ready.size(); ++i)
+      path[i] = gpinit::PathPose{ready[i].kf.stamp_ns, ready[i].kf.segment, ready[i].kf.T_world_camera};
     int fill = 0;
     bool held = false;
     for (std::size_t i = 0; i < ready.size(); ++i) {
@@ -340,14 +345,8 @@ struct Calibrator::Impl {
       g.segment = r.scale_segment;
       g.T_world_camera = r.kf.T_world_camera;
       g.T_world_camera.translation() *= s;
-      // Motion direction in this camera frame (to the next keyframe of the segment, else from the previous).
-      Vec3 v = Vec3::Zero();
-      const ReadyKeyframe* nb = nullptr;
-      if (i + 1 < ready.size() && ready[i + 1].scale_segment == r.scale_segment) nb = &ready[i + 1];
-      if (nb) v = (r.kf.T_world_camera.inverse() * nb->kf.T_world_camera).translation();
-      else if (i > 0 && ready[i - 1].scale_segment == r.scale_segment)
-        v = -(r.kf.T_world_camera.inverse() * ready[i - 1].kf.T_world_camera).translation();
-      if (v.norm() > 1e-12) v.normalize();
+      // Motion direction for the plane's motion check: mean over ± ground_motion_half_span_s.
+      const Vec3 v = gpinit::mean_motion_direction(path, i, cfg.pipeline.ground_motion_half_span_s);
       std::vector<Vec3> pts;
       pts.reserve(r.kf.points_camera.size());
       for (const auto& p : r.kf.points_camera) pts.push_back(s * p);

@@ -23,6 +23,9 @@ struct CalibratorPipelineConfig {
   int rerun_every_keyframes = 10;    // online: re-run GP-init after this many new keyframes ...
   double rerun_every_s = 2.0;        // ... and this much data time (bounds the online cost of GP-init
                                      // when keyframes come fast; finish() always runs it on everything)
+  // Camera plane motion check: the motion direction is the mean over ± this (s) of keyframes, so
+  // that it averages a gait cycle (legged robots step at 1-3 Hz) yet stays local on curved paths.
+  double ground_motion_half_span_s = 0.5;
   double collapse_ratio = 0.3;       // SfM step vs LiDAR step: |ratio / median - 1| above = collapse
   double min_travel_m = 0.5;         // less LiDAR travel = standing still
   double pure_rotation_rad = 0.17;   // turned at least this much without travelling = pure rotation

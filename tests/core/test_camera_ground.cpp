@@ -1,6 +1,7 @@
 // Camera ground plane from synthetic triangulated points.
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/camera_ground.hpp"
+#include "core/gpinit/motion_direction.hpp"
 
 #include <gtest/gtest.h>
 
@@ -63,4 +64,36 @@ TEST(CameraGround, TooFewPoints) {
   const CameraGroundPlane p = fit_camera_ground(pts, Vec3::Zero());
   EXPECT_FALSE(p.valid);
   EXPECT_FALSE(p.why.empty());
+}
+
+// The motion check's direction on a legged robot's path: forward at 0.6 m/s with a 2 cm vertical
+// bob at 2 Hz (step direction ±12° about the ground), keyframes at 10 Hz, camera looking forward.
+TEST(CameraGround, MeanMotionDirectionAveragesTheGaitBob) {
+  GroundRig s;
+  std::vector<PathPose> path;
+  const double speed = 0.6, bob = 0.02, f = 2.0;
+  for (int k = 0; k < 40; ++k) {
+    const double t = 0.1 * k;
+    PathPose p;
+    p.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+    p.segment = k < 30 ? 0 : 1;  // chords never cross a segment
+    p.T_world_sensor.linear() = s.R_c_w.transpose();
+    p.T_world_sensor.translation() = Vec3(speed * t, 0, s.h + bob * std::sin(2 * M_PI * f * t + 0.3));
+    path.push_back(p);
+  }
+  const Vec3 fwd = s.R_c_w * Vec3::UnitX();  // true mean direction in the camera frame
+  auto deg = [](const Vec3& a, const Vec3& b) { return geometry::rad2deg(std::acos(std::clamp(a.dot(b), -1.0, 1.0))); };
+  double worst_step = 0, worst_mean = 0;
+  for (std::size_t i = 6; i + 6 < 30; ++i) {
+    const Vec3 step = (path[i + 1].T_world_sensor.translation() - path[i].T_world_sensor.translation()).normalized();
+    worst_step = std::max(worst_step, deg(s.R_c_w * step, fwd));
+    worst_mean = std::max(worst_mean, deg(mean_motion_direction(path, i, 0.5), fwd));
+  }
+  EXPECT_GT(worst_step, 8.0);  // one step fails the 8° motion check ...
+  EXPECT_LT(worst_mean, 1.5);  // ... the mean over ±0.5 s passes it
+  // Segment ends: one-sided chords within the segment; a lone pose has no direction.
+  EXPECT_LT(deg(mean_motion_direction(path, 29, 0.5), fwd), 3.0);
+  EXPECT_LT(deg(mean_motion_direction(path, 30, 0.5), fwd), 3.0);
+  std::vector<PathPose> lone{path[0]};
+  EXPECT_EQ(mean_motion_direction(lone, 0, 0.5), Vec3::Zero());
 }
