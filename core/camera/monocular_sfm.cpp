@@ -3,6 +3,7 @@
 #include "core/camera/triangulation.hpp"
 #include "core/geometry/se3.hpp"
 
+#include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
@@ -19,6 +20,18 @@ double quantile_of(std::vector<double>& v, double q) {
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
 }
+// Rotation R (b_cur ~ R * b_last) fitted to unit bearings by SVD (Kabsch), over the pairs whose
+// residual is at most max_resid (all pairs when resid is null).
+Mat3 fit_rotation(const std::vector<Vec3>& last, const std::vector<Vec3>& cur, const std::vector<double>* resid,
+                  double max_resid) {
+  Mat3 H = Mat3::Zero();
+  for (std::size_t i = 0; i < last.size(); ++i)
+    if (resid == nullptr || (*resid)[i] <= max_resid) H += cur[i] * last[i].transpose();
+  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
 }  // namespace
 
 MonocularSfm::MonocularSfm(const SfmConfig& config, const CameraIntrinsics& intrinsics)
@@ -29,6 +42,9 @@ MonocularSfm::MonocularSfm(const SfmConfig& config, const CameraIntrinsics& intr
   const std::size_t n = static_cast<std::size_t>(std::max(0, config_.tracker.max_features));
   current_xy_.reserve(n);
   flow_.reserve(n);
+  bearing_last_.reserve(n);
+  bearing_cur_.reserve(n);
+  rotation_residual_.reserve(n);
   distorted_px_.reserve(n);
   undistorted_px_.reserve(n);
   K_ = (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
@@ -90,13 +106,33 @@ bool MonocularSfm::process(std::int64_t stamp_ns, std::uint32_t frame_index, con
   const SfmKeyframe& last = window_.back();
   std::vector<double>& flow = flow_;
   flow.clear();
+  bearing_last_.clear();
+  bearing_cur_.clear();
   for (std::size_t i = 0; i < feats.size(); ++i) {
     auto it = last.index.find(feats[i].id);
-    if (it != last.index.end()) flow.push_back((current_xy_[i] - last.xy[it->second]).norm());
+    if (it == last.index.end()) continue;
+    const Eigen::Vector2d& a = last.xy[it->second];
+    flow.push_back((current_xy_[i] - a).norm());
+    bearing_last_.push_back(Vec3(a.x(), a.y(), 1).normalized());
+    bearing_cur_.push_back(Vec3(current_xy_[i].x(), current_xy_[i].y(), 1).normalized());
   }
   if (static_cast<int>(flow.size()) < config_.min_tracks) {
     start_segment(stamp_ns, frame_index);  // tracking lost
     return true;
+  }
+  if (config_.parallax_without_rotation) {
+    // Rotation from all shared tracks, then again from the half with the smaller residual (far
+    // points, which move with the rotation only); the parallax is the flow the rotation leaves.
+    Mat3 R = fit_rotation(bearing_last_, bearing_cur_, nullptr, 0);
+    rotation_residual_.clear();
+    for (std::size_t j = 0; j < bearing_last_.size(); ++j)
+      rotation_residual_.push_back(std::acos(std::clamp((R * bearing_last_[j]).dot(bearing_cur_[j]), -1.0, 1.0)));
+    flow.assign(rotation_residual_.begin(), rotation_residual_.end());
+    R = fit_rotation(bearing_last_, bearing_cur_, &rotation_residual_, quantile_of(flow, 0.5));
+    for (std::size_t j = 0; j < bearing_last_.size(); ++j) {
+      const Vec3 p = R * bearing_last_[j], &q = bearing_cur_[j];
+      flow[j] = p.z() > 1e-6 ? std::hypot(p.x() / p.z() - q.x() / q.z(), p.y() / p.z() - q.y() / q.z()) : 1.0;
+    }
   }
   const double parallax = quantile_of(flow, config_.parallax_quantile);
   if (parallax < config_.keyframe_parallax) return false;

@@ -22,6 +22,10 @@ struct SfmConfig {
   BundleAdjustmentConfig ba;       // focal_px is taken from the intrinsics
   double keyframe_parallax = 0.02; // normalised flow since the last keyframe (~rad) ...
   double parallax_quantile = 0.9;  // ... at this quantile of the tracks (forward motion: far points barely move)
+  // Parallax is the flow left after removing the rotation since the last keyframe (fitted to the
+  // bearings, refitted on the half that moves least: far points). Rotation alone gives no baseline;
+  // a legged robot's gait rotates the camera by degrees per frame.
+  bool parallax_without_rotation = true;
   int min_tracks = 30;             // fewer shared tracks with the last keyframe = tracking lost
   int window = 8;                  // keyframes in the bundle-adjustment window
   double min_triangulation_deg = 1.0;
@@ -88,6 +92,8 @@ class MonocularSfm {
   std::vector<Eigen::Vector2d> current_xy_;
   // Per-frame scratch, reserved for the feature budget (no allocation on non-keyframe frames).
   std::vector<double> flow_;
+  std::vector<Vec3> bearing_last_, bearing_cur_;  // tracks shared with the last keyframe
+  std::vector<double> rotation_residual_;
   std::vector<cv::Point2f> distorted_px_, undistorted_px_;
   cv::Mat K_, distortion_;
   std::deque<SfmKeyframe> window_;
