@@ -19,4 +19,9 @@ struct ScanConversionConfig {
 galibr::LidarScan to_lidar_scan(const LidarFrame& frame, const SensorInfo& info, const XyzLut& lut,
                                 const ScanConversionConfig& config = {});
 
+// The same conversion into an existing scan without allocating (the live receive path): points
+// beyond scan.points.capacity() are dropped and counted in the return value.
+std::size_t fill_lidar_scan(const LidarFrame& frame, const SensorInfo& info, const XyzLut& lut,
+                            galibr::LidarScan& scan, const ScanConversionConfig& config = {});
+
 }  // namespace galibr::drivers::ouster

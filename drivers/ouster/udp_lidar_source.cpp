@@ -22,49 +22,6 @@ namespace ouster {
 
 using galibr::firmware::PollResult;
 
-std::size_t fill_lidar_scan(const LidarFrame& frame, const SensorInfo& info, const XyzLut& lut, galibr::LidarScan& scan) {
-  const int h = frame.rows, w = frame.columns;
-  scan.points.clear();
-  scan.frame_id = frame.frame_id;
-  scan.rings = h;
-  scan.columns = w;
-  scan.missing_packets = frame.missing_packets();
-  scan.stamp_ns = 0;
-  std::uint64_t first = std::numeric_limits<std::uint64_t>::max();
-  for (int m = 0; m < w; ++m)
-    if (frame.status[static_cast<std::size_t>(m)] != 0 && frame.timestamp[static_cast<std::size_t>(m)] < first)
-      first = frame.timestamp[static_cast<std::size_t>(m)];
-  if (first == std::numeric_limits<std::uint64_t>::max()) return 0;
-  scan.stamp_ns = static_cast<std::int64_t>(first);
-  const auto& refl = frame.reflectivity;
-  std::size_t dropped = 0;
-  for (int u = 0; u < h; ++u) {
-    const int shift = info.pixel_shift_by_row[static_cast<std::size_t>(u)];
-    for (int m = 0; m < w; ++m) {
-      if (frame.status[static_cast<std::size_t>(m)] == 0) continue;
-      const std::size_t i = static_cast<std::size_t>(u) * static_cast<std::size_t>(w) + static_cast<std::size_t>(m);
-      const std::uint32_t r = frame.range[i];
-      if (r == 0) continue;
-      if (scan.points.size() == scan.points.capacity()) {
-        ++dropped;
-        continue;
-      }
-      const Eigen::Vector3f p = lut.point(u, m, r);
-      galibr::LidarPoint pt;
-      pt.x = p.x();
-      pt.y = p.y();
-      pt.z = p.z();
-      pt.intensity = !refl.empty() ? static_cast<float>(refl[i])
-                     : !frame.signal.empty() ? static_cast<float>(frame.signal[i]) : 0.0f;
-      pt.time_s = static_cast<float>(static_cast<double>(frame.timestamp[static_cast<std::size_t>(m)] - first) * 1e-9);
-      pt.ring = static_cast<std::uint16_t>(u);
-      pt.column = static_cast<std::uint16_t>(destaggered_column(m, shift, w));
-      scan.points.push_back(pt);
-    }
-  }
-  return dropped;
-}
-
 UdpLidarSource::UdpLidarSource(SensorInfo info, UdpReceiverConfig config, LidarClockFeed* clock)
     : info_(std::move(info)), receiver_(info_, std::move(config)), assembler_(info_), clock_(clock) {}
 

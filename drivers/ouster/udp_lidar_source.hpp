@@ -11,6 +11,8 @@
 #include "drivers/recording/frame_release.hpp"
 #include "firmware_host/sources.hpp"
 
+#include "drivers/ouster/scan_conversion.hpp"
+
 #include <memory>
 #include <optional>
 
@@ -19,10 +21,6 @@ namespace galibr::drivers {
 std::unique_ptr<galibr::firmware::LidarSource> make_udp_lidar_source(const galibr::firmware::LidarSourceSpec& spec);
 
 namespace ouster {
-
-// to_lidar_scan() into an existing scan: points are cleared and refilled (no allocation when the
-// capacity suffices; points beyond capacity are dropped and counted in the return value).
-std::size_t fill_lidar_scan(const LidarFrame& frame, const SensorInfo& info, const XyzLut& lut, galibr::LidarScan& scan);
 
 class UdpLidarSource final : public galibr::firmware::LidarSource, private PacketSink {
  public:
