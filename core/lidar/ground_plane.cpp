@@ -45,6 +45,8 @@ const GroundPlane& GroundPlaneEstimator::fit(const Eigen::Vector3f* pts, const P
   if (m < std::max(3, config_.min_inliers)) return plane_;
 
   const float th = static_cast<float>(config_.inlier_threshold);
+  const std::size_t score_stride =
+      config_.score_candidates > 0 ? std::max<std::size_t>(1, cand_.size() / config_.score_candidates) : 1;
   int best = -1;
   Eigen::Vector3f best_n = Eigen::Vector3f::UnitZ();
   float best_d = 0;
@@ -58,14 +60,16 @@ const GroundPlane& GroundPlaneEstimator::fit(const Eigen::Vector3f* pts, const P
     nrm /= len;
     const float d = -nrm.dot(a);
     int count = 0;
-    for (const auto& p : cand_) count += std::abs(nrm.dot(p) + d) < th;
+    for (std::size_t j = 0; j < cand_.size(); j += score_stride) count += std::abs(nrm.dot(cand_[j]) + d) < th;
     if (count > best) {
       best = count;
       best_n = nrm;
       best_d = d;
     }
   }
-  if (best < config_.min_inliers) return plane_;
+  // best counts the scored subset: scale it to all candidates for the early rejection.
+  if (best < 0 || static_cast<std::size_t>(best) * score_stride < static_cast<std::size_t>(config_.min_inliers))
+    return plane_;
   // Least-squares refit (PCA) on the inliers, twice (inliers re-selected with the refined plane).
   Eigen::Vector3d nrm = best_n.cast<double>();
   double d = best_d;

@@ -20,6 +20,9 @@ struct GroundPlaneConfig {
   int min_inliers = 50;
   double min_inlier_ratio = 0.5;    // of the candidate points, else the plane is rejected
   std::size_t max_candidates = 20000;  // uniform stride beyond (bounded cost)
+  // RANSAC hypotheses are scored on a uniform subset of this many candidates (the score only ranks
+  // hypotheses; the least-squares refit uses every candidate): 100 x 20 000 point tests cost ~2 ms.
+  std::size_t score_candidates = 2500;
   std::uint32_t seed = 0x9e3779b9u;
 };
 

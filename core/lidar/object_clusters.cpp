@@ -9,7 +9,8 @@ ObjectClusterer::ObjectClusterer(const ClusterConfig& config) : config_(config) 
   std::size_t slots = 1;
   while (slots < 2 * config_.max_voxels) slots <<= 1;
   table_.assign(slots, Slot{0, 0, 0, 0, 0});
-  mask_ = static_cast<std::uint32_t>(slots - 1);
+  full_mask_ = static_cast<std::uint32_t>(slots - 1);
+  mask_ = static_cast<std::uint32_t>(std::min<std::size_t>(slots, 4096) - 1);
   voxel_key_.reserve(config_.max_voxels);
   parent_.reserve(config_.max_voxels);
   voxel_count_.reserve(config_.max_voxels);
@@ -55,8 +56,8 @@ std::uint32_t ObjectClusterer::find_root(std::uint32_t v) {
   return v;
 }
 
-void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n) {
-  n = std::min(n, config_.max_input_points);
+bool ObjectClusterer::occupy(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n) {
+  // 1. Occupied voxels. Returns false when the active hash prefix must grow (the pass is then redone).
   if (++gen_ == 0) {
     std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0, 0});
     gen_ = 1;
@@ -64,12 +65,9 @@ void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, 
   voxel_key_.clear();
   parent_.clear();
   point_voxel_.assign(n, -1);
-  point_cluster_.assign(n, -1);
-  cluster_points_.clear();
-  clusters_.clear();
   const float inv = static_cast<float>(1.0 / config_.voxel_size);
   const float rmax2 = static_cast<float>(config_.max_range * config_.max_range);
-  // 1. Occupied voxels.
+  std::int32_t lx = 0, ly = 0, lz = 0, lv = -1;  // previous point's voxel (consecutive points share one)
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] != PointLabel::kNonGround) continue;
     const Eigen::Vector3f& p = pts[i];
@@ -77,6 +75,10 @@ void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, 
     const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
     const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
     const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
+    if (lv >= 0 && x == lx && y == ly && z == lz) {
+      point_voxel_[i] = lv;
+      continue;
+    }
     std::uint32_t s = hash(x, y, z);
     std::int32_t v = -1;
     while (table_[s].gen == gen_) {
@@ -88,13 +90,31 @@ void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, 
     }
     if (v < 0) {
       if (voxel_key_.size() >= config_.max_voxels) continue;
+      if (mask_ < full_mask_ && 2 * (voxel_key_.size() + 1) > static_cast<std::size_t>(mask_) + 1) {
+        mask_ = std::min(full_mask_, (mask_ << 2) | 3u);
+        return false;
+      }
       v = static_cast<std::int32_t>(voxel_key_.size());
       table_[s] = Slot{x, y, z, gen_, static_cast<std::uint32_t>(v)};
       voxel_key_.emplace_back(x, y, z);
       parent_.push_back(static_cast<std::uint32_t>(v));
     }
     point_voxel_[i] = v;
+    lx = x;
+    ly = y;
+    lz = z;
+    lv = v;
   }
+  return true;
+}
+
+void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n) {
+  n = std::min(n, config_.max_input_points);
+  while (!occupy(pts, labels, n)) {
+  }
+  point_cluster_.assign(n, -1);
+  cluster_points_.clear();
+  clusters_.clear();
   // 2. Union over the 13 "forward" neighbours (the other 13 are covered symmetrically).
   const std::size_t nv = voxel_key_.size();
   for (std::size_t v = 0; v < nv; ++v) {

@@ -56,7 +56,11 @@ class ObjectClusterer {
 
   ClusterConfig config_;
   std::vector<Slot> table_;
-  std::uint32_t mask_ = 0, gen_ = 0;
+  // The hash probes an active prefix of table_ sized to twice the voxels seen so far (at least 4096
+  // slots), so that one scan's voxels stay in the cache; it grows 4x (and the pass restarts) when half
+  // full, up to the whole table.
+  std::uint32_t mask_ = 0, full_mask_ = 0, gen_ = 0;
+  bool occupy(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n);
   std::vector<Eigen::Vector3i> voxel_key_;
   std::vector<std::uint32_t> parent_;
   std::vector<std::uint32_t> voxel_count_;   // points per root

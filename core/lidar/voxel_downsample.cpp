@@ -9,15 +9,16 @@ VoxelDownsampler::VoxelDownsampler(std::size_t max_voxels) : max_voxels_(std::ma
   std::size_t slots = 1;
   while (slots < 2 * max_voxels_) slots <<= 1;
   table_.assign(slots, Slot{0, 0, 0, 0});
-  mask_ = static_cast<std::uint32_t>(slots - 1);
+  full_mask_ = static_cast<std::uint32_t>(slots - 1);
+  mask_ = static_cast<std::uint32_t>(std::min(slots, kMinActiveSlots) - 1);
 }
 
-bool VoxelDownsampler::add(const Eigen::Vector3f& p, float inv) {
+VoxelDownsampler::Add VoxelDownsampler::add(const Eigen::Vector3f& p, float inv) {
   const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
   const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
   const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
   // Consecutive points of a scan often share a voxel: a repeat of the previous key is a duplicate.
-  if (have_last_ && x == last_[0] && y == last_[1] && z == last_[2]) return false;
+  if (have_last_ && x == last_[0] && y == last_[1] && z == last_[2]) return Add::kDuplicate;
   have_last_ = true;
   last_[0] = x;
   last_[1] = y;
@@ -33,45 +34,60 @@ bool VoxelDownsampler::add(const Eigen::Vector3f& p, float inv) {
     if (slot.gen != gen_) {
       if (used_ >= max_voxels_) {
         ++dropped_;
-        return false;
+        return Add::kFull;
       }
+      // Keep the active prefix at most half full (short probe chains); grow it while it can.
+      if (mask_ < full_mask_ && 2 * (used_ + 1) > static_cast<std::size_t>(mask_) + 1) return Add::kGrow;
       slot = Slot{x, y, z, gen_};
       ++used_;
-      return true;
+      return Add::kKept;
     }
-    if (slot.x == x && slot.y == y && slot.z == z) return false;
+    if (slot.x == x && slot.y == y && slot.z == z) return Add::kDuplicate;
     s = (s + 1) & mask_;
+  }
+}
+
+void VoxelDownsampler::begin_pass() {
+  if (++gen_ == 0) {  // wrapped: reset stamps once every 2^32 passes
+    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0});
+    gen_ = 1;
+  }
+  used_ = 0;
+  dropped_ = 0;
+  have_last_ = false;
+}
+
+template <typename IndexAt>
+void VoxelDownsampler::run_impl(const Eigen::Vector3f* pts, std::size_t n, IndexAt index_at, double voxel_size,
+                                std::vector<std::uint32_t>& out) {
+  const float inv = static_cast<float>(1.0 / voxel_size);
+  while (true) {
+    out.clear();
+    begin_pass();
+    bool grow = false;
+    for (std::size_t i = 0; i < n && !grow; ++i) {
+      const std::uint32_t j = index_at(i);
+      switch (add(pts[j], inv)) {
+        case Add::kKept: out.push_back(j); break;
+        case Add::kGrow: grow = true; break;
+        default: break;
+      }
+    }
+    if (!grow) return;
+    // Grow the active prefix 4x (at most the whole table) and start this call again. Slots beyond the
+    // old prefix may hold stamps of earlier passes: a new generation makes them all free.
+    mask_ = std::min(full_mask_, (mask_ << 2) | 3u);
   }
 }
 
 void VoxelDownsampler::run(const Eigen::Vector3f* pts, std::size_t n, double voxel_size,
                            std::vector<std::uint32_t>& out) {
-  out.clear();
-  if (++gen_ == 0) {  // wrapped: reset stamps once every 2^32 calls
-    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0});
-    gen_ = 1;
-  }
-  used_ = 0;
-  dropped_ = 0;
-  have_last_ = false;
-  const float inv = static_cast<float>(1.0 / voxel_size);
-  for (std::size_t i = 0; i < n; ++i)
-    if (add(pts[i], inv)) out.push_back(static_cast<std::uint32_t>(i));
+  run_impl(pts, n, [](std::size_t i) { return static_cast<std::uint32_t>(i); }, voxel_size, out);
 }
 
 void VoxelDownsampler::run(const Eigen::Vector3f* pts, const std::uint32_t* indices, std::size_t n,
                            double voxel_size, std::vector<std::uint32_t>& out) {
-  out.clear();
-  if (++gen_ == 0) {
-    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0});
-    gen_ = 1;
-  }
-  used_ = 0;
-  dropped_ = 0;
-  have_last_ = false;
-  const float inv = static_cast<float>(1.0 / voxel_size);
-  for (std::size_t i = 0; i < n; ++i)
-    if (add(pts[indices[i]], inv)) out.push_back(indices[i]);
+  run_impl(pts, n, [indices](std::size_t i) { return indices[i]; }, voxel_size, out);
 }
 
 }  // namespace galibr::lidar

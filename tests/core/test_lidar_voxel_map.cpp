@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -93,6 +94,39 @@ TEST(VoxelDownsample, OnePointPerVoxel) {
   std::set<std::tuple<int, int, int>> keys;
   for (auto i : out) keys.insert({int(std::floor(pts[i].x())), int(std::floor(pts[i].y())), int(std::floor(pts[i].z()))});
   EXPECT_EQ(keys.size(), out.size());
+}
+
+// The active hash prefix starts at 4096 slots and grows (restarting the pass) while a call fills it;
+// every size must give the first point of each voxel, in index order, as a plain reference does, and
+// the voxel cap must still hold once the whole table is in use.
+TEST(VoxelDownsample, GrowingTableKeepsFirstPointPerVoxelAndCap) {
+  std::vector<P> pts;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 40);
+  for (int i = 0; i < 60000; ++i) pts.emplace_back(u(rng), u(rng), u(rng) * 0.1f);
+  const auto reference = [&](double voxel) {
+    std::set<std::tuple<int, int, int>> seen;
+    std::vector<std::uint32_t> keep;
+    for (std::uint32_t i = 0; i < pts.size(); ++i) {
+      const auto k = std::make_tuple(int(std::floor(pts[i].x() / voxel)), int(std::floor(pts[i].y() / voxel)),
+                                     int(std::floor(pts[i].z() / voxel)));
+      if (seen.insert(k).second) keep.push_back(i);
+    }
+    return keep;
+  };
+  lidar::VoxelDownsampler ds(1 << 15);
+  std::vector<std::uint32_t> out;
+  out.reserve(pts.size());
+  for (double voxel : {4.0, 1.0, 4.0, 0.25}) {  // few voxels, many (growth), few again, more than the cap
+    ds.run(pts.data(), pts.size(), voxel, out);
+    std::vector<std::uint32_t> ref = reference(voxel);
+    if (ref.size() > ds.max_voxels()) {
+      EXPECT_EQ(out.size(), ds.max_voxels()) << voxel;
+      EXPECT_GT(ds.dropped_last(), 0u) << voxel;  // the voxels beyond the cap are counted
+      ref.resize(ds.max_voxels());
+    }
+    EXPECT_EQ(out, ref) << "voxel " << voxel;
+  }
 }
 
 }  // namespace
