@@ -105,6 +105,8 @@ Truth load_sim_truth(const fs::path& file) {
   if (const auto p = side_file("lidar_poses"); !p.empty()) t.lidar_poses = read_kitti_poses(p);
   if (const auto p = side_file("camera_poses"); !p.empty()) t.camera_poses = read_kitti_poses(p);
   if (const auto p = side_file("ground"); !p.empty()) t.ground = read_ground_csv(p);
+  if (const auto p = side_file("lidar_poses_mid"); !p.empty()) t.lidar_poses_mid = read_kitti_poses(p);
+  if (const auto p = side_file("ground_mid"); !p.empty()) t.ground_mid = read_ground_csv(p);
   return t;
 }
 

@@ -17,6 +17,8 @@
 //                                  #   scan,height_m,nx,ny,nz
 //                                  # LiDAR height above the ground (m) and the ground normal (unit,
 //                                  # pointing up) in the LiDAR frame
+//       lidar_poses_mid: ...       # optional, as lidar_poses / ground at each sweep middle
+//       ground_mid: ...
 //  2. A KITTI raw drive folder (or a folder holding calib_velo_to_cam.txt + calib_cam_to_cam.txt, or a
 //     parent/child of one): T_camera_lidar for the chosen rectified camera k, exactly as KITTI defines
 //     it: T = [I | t] * R_rect_00 * Tr_velo_to_cam, with t = K^-1 * P_rect_0k[:,3], K = P_rect_0k[:, :3].
@@ -47,6 +49,10 @@ struct Truth {
   std::vector<Isometry3> lidar_poses;   // T_world_lidar per scan (may be empty)
   std::vector<Isometry3> camera_poses;  // T_world_camera per frame (may be empty)
   std::vector<GroundTruthSample> ground;
+  // Simulator only, optional: the same at each sweep middle (where LiDAR odometry poses and deskewed
+  // ground planes refer to); empty when the truth file has no lidar_poses_mid / ground_mid.
+  std::vector<Isometry3> lidar_poses_mid;
+  std::vector<GroundTruthSample> ground_mid;
 };
 
 struct TruthOptions {

@@ -267,6 +267,51 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
 }
 
+int IeskfOdometry::analyse_degeneracy(const Mat6& A, double L) {
+  // A: pose information per unit-weight point, rows [dtheta (LiDAR frame), dp (world)].
+  const Mat3 Arr = A.topLeftCorner<3, 3>(), Art = A.topRightCorner<3, 3>(), Att = A.bottomRightCorner<3, 3>();
+  // Schur complements (each block with the other marginalised); a tiny ridge keeps a singular block
+  // (no information at all) from producing NaN.
+  const double ridge = 1e-9 * std::max(1.0, A.trace());
+  const Mat3 Srot = Arr - Art * (Att + ridge * Mat3::Identity()).ldlt().solve(Art.transpose());
+  const Mat3 Stra = Att - Art.transpose() * (Arr + ridge * Mat3::Identity()).ldlt().solve(Art);
+  Eigen::SelfAdjointEigenSolver<Mat3> er(0.5 * (Srot + Srot.transpose()));
+  Eigen::SelfAdjointEigenSolver<Mat3> et(0.5 * (Stra + Stra.transpose()));
+  const double sigma = config_.measurement_sigma;
+  const double max_rot_std = geometry::deg2rad(config_.degeneracy_max_rotation_std_deg);
+  const double tra_below = std::max(config_.degeneracy_min_info, config_.degeneracy_min_ratio * et.eigenvalues().mean());
+  const double rot_ratio_below = config_.degeneracy_min_rotation_ratio * er.eigenvalues().mean();
+  int weak = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double lt = std::max(et.eigenvalues()(k), 0.0);
+    result_.translation_information[k] = lt;
+    if (lt < tra_below) {
+      WeakDirection& wd = result_.weak[weak++];
+      wd.rotation.setZero();
+      wd.translation = R_.transpose() * et.eigenvectors().col(k);
+      wd.information = lt;
+      wd.std_dev = lt > 0 ? sigma / std::sqrt(lt) : std::numeric_limits<double>::infinity();
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double lr = std::max(er.eigenvalues()(k), 0.0);
+    const double std_rad = lr > 0 ? sigma / std::sqrt(lr) : std::numeric_limits<double>::infinity();
+    result_.rotation_information[k] = lr / (L * L);
+    result_.rotation_std_deg[k] = geometry::rad2deg(std_rad);
+    if (std_rad > max_rot_std || lr < rot_ratio_below) {
+      WeakDirection& wd = result_.weak[weak++];
+      wd.rotation = er.eigenvectors().col(k);
+      wd.translation.setZero();
+      wd.information = lr / (L * L);
+      wd.std_dev = std_rad;
+    }
+  }
+  result_.weak_count = weak;
+  result_.degenerate = weak > 0;
+  result_.scale_m = L;
+  return weak;
+}
+
 void IeskfOdometry::update() {
   const Mat3 R0 = R_;
   const Vec3 p0 = p_, v0 = v_, w0 = w_;
@@ -304,10 +349,13 @@ void IeskfOdometry::update() {
       // Nothing to register against: keep the prediction, report it.
       result_.degenerate = true;
       result_.weak_count = 6;
-      result_.information.fill(0.0);
+      result_.rotation_information.fill(0.0);
+      result_.translation_information.fill(0.0);
+      result_.rotation_std_deg.fill(std::numeric_limits<double>::infinity());
       for (int k = 0; k < 6; ++k) {
         result_.weak[k] = WeakDirection{};
-        if (k < 3) result_.weak[k].rotation(k) = 1.0; else result_.weak[k].translation(k - 3) = 1.0;
+        result_.weak[k].std_dev = std::numeric_limits<double>::infinity();
+        if (k < 3) result_.weak[k].translation(k) = 1.0; else result_.weak[k].rotation(k - 3) = 1.0;
       }
       R_ = R0;
       p_ = p0;
@@ -320,35 +368,19 @@ void IeskfOdometry::update() {
     Vec6 b;
     double rms2 = 1.0;
     accumulate(R_, p_, v_body, wf, A, b, rms2);
-    // Degeneracy analysis of the pose information in point equivalents: rotation scaled by the RMS range.
+    // Degeneracy analysis, per block (see OdometryConfig::degeneracy_*).
     const double L = std::sqrt(std::max(rms2, 1e-6));
-    Vec6 dscale;
-    dscale << 1.0 / L, 1.0 / L, 1.0 / L, 1.0, 1.0, 1.0;
-    const Mat6 As = dscale.asDiagonal() * A * dscale.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Mat6> es(As);
-    Mat6 Pm = Mat6::Identity();  // projector removing the weak directions (scaled coordinates)
-    // Weak: below an absolute floor, or small against the mean eigenvalue (scale-free: imperfect map
-    // normals give an unobservable direction some information that grows with the point count).
-    const double weak_below =
-        std::max(config_.degeneracy_min_info, config_.degeneracy_min_ratio * es.eigenvalues().mean());
-    int weak = 0;
-    for (int k = 0; k < 6; ++k) {
-      result_.information[k] = es.eigenvalues()(k);
-      if (es.eigenvalues()(k) < weak_below) {
-        const Vec6 u = es.eigenvectors().col(k);
-        Pm -= u * u.transpose();
-        WeakDirection& wd = result_.weak[weak++];
-        wd.rotation = u.head<3>();
-        wd.translation = R_.transpose() * u.tail<3>();
-        wd.information = es.eigenvalues()(k);
-      }
-    }
-    result_.weak_count = weak;
-    result_.degenerate = weak > 0;
-    result_.scale_m = L;
+    const int weak = analyse_degeneracy(A, L);
     if (config_.remap_degenerate && weak > 0) {
-      // Solution remapping: the measurement's pose rows are projected off the weak directions.
-      const Mat6 Tp = dscale.cwiseInverse().asDiagonal() * Pm * dscale.asDiagonal();
+      // Solution remapping: the measurement's pose rows are projected off the weak directions (unit
+      // 6-vectors with disjoint rotation / translation support, orthonormal within each block).
+      Mat6 Tp = Mat6::Identity();
+      for (int k = 0; k < weak; ++k) {
+        Vec6 u;
+        u.head<3>() = result_.weak[k].rotation;
+        u.tail<3>() = R_ * result_.weak[k].translation;  // world frame, as the pose rows
+        Tp -= u * u.transpose();
+      }
       A = Tp * A * Tp.transpose();
       b = Tp * b;
     }

@@ -49,12 +49,10 @@ struct OdometryConfig {
   // elevation (seen from the sensor). Points of one scan line lie in its cone: on a crease (wall
   // corner, wall base) or a curved surface (trunk, rock, rough ground at grazing incidence) their PCA
   // plane is the cone's tangent plane, not the surface, and it moves with the sensor: a bias, which
-  // made low-mounted wide-FoV sensors drift in pitch. 0 = off. Off by default for now: with it on,
-  // car scenes lose their far single-line ground, and the degeneracy test (relative to the mean
-  // eigenvalue, rotation scaled by the RMS range) then flags roll/pitch on most car_urban scans, so
-  // the ground window rarely holds (sim car_urban seed 1: 7 of 60 scans instead of 23). 0.5 is the
-  // value measured in README "LiDAR GP-init".
-  double plane_min_line_span = 0.0;
+  // made low-mounted wide-FoV sensors drift in pitch (README "LiDAR GP-init"). 0 = off. On by
+  // default since the degeneracy test judges rotation by its standard deviation: before, dropping
+  // the far single-line ground made the relative test flag roll/pitch on car scenes.
+  double plane_min_line_span = 0.5;
   // Scan-line spacing in elevation (deg); 0 = measured on the first scan (median gap > 0.05 deg
   // between the sorted elevations of its points beyond 5 m; no test when fewer than 3 lines).
   double line_spacing_deg = 0.0;
@@ -74,24 +72,38 @@ struct OdometryConfig {
   int max_associations = 4;
   double converge_rotation = 1e-4;   // rad, step norm
   double converge_translation = 1e-3;  // m
-  // Degeneracy: eigenvalues of the 6x6 pose information in point equivalents (rotation scaled by
-  // the RMS range of the matched points); directions below this are degenerate.
+  // Degeneracy, judged per block of the pose information (each block with the other marginalised,
+  // i.e. its Schur complement), in the LiDAR frame:
+  // - translation (point equivalents, i.e. per unit-weight point): a direction is weak below
+  //   degeneracy_min_info, or below degeneracy_min_ratio x the mean of the three translation
+  //   eigenvalues (scale-free: imperfect map normals give an unobservable direction some information
+  //   that grows with the point count; measured: a featureless corridor's axis 0.06-0.07, the
+  //   synthetic yards >= 0.15, sim car_urban >= 0.3);
+  // - rotation, by its standard deviation (measurement_sigma per point): weak above
+  //   degeneracy_max_rotation_std_deg, or below degeneracy_min_rotation_ratio x the mean rotation
+  //   eigenvalue (yaw over a single plane). Rotation is not judged against translation or by a ratio
+  //   near 0.1: near ground holds roll/pitch with less information than far walls hold yaw (sim
+  //   car_urban 0.08-0.2 of the mean rotation eigenvalue once single-line supports are dropped, yet
+  //   a roll/pitch std of 0.03 deg).
   double degeneracy_min_info = 10.0;
-  // ... or below this fraction of the mean eigenvalue (measured: a featureless corridor's axis
-  // 0.07, KITTI road scans >= 0.16, the synthetic yard >= 0.2).
   double degeneracy_min_ratio = 0.1;
+  double degeneracy_max_rotation_std_deg = 0.2;
+  double degeneracy_min_rotation_ratio = 0.01;
   // Drop the measured information along degenerate directions (solution remapping: those directions
   // follow the constant-velocity prediction). Off by default: the filter's prior already weighs them.
   bool remap_degenerate = false;
   int min_matches = 30;  // fewer matched points: no update at all (prediction only, degenerate)
 };
 
-// A direction the scan did not constrain. rotation/translation are the two halves of a unit 6-vector
-// (rotation scaled by scale_m: translation-equivalent metres at that range), in the LiDAR frame.
+// A direction the scan did not constrain, in the LiDAR frame: a unit rotation axis (translation zero)
+// or a unit translation direction (rotation zero). information: translation in point equivalents;
+// rotation in point equivalents at the lever scale_m (eigenvalue x scale_m^-2); std: the standard
+// deviation along it from the measurement alone (m or rad).
 struct WeakDirection {
   Vec3 rotation = Vec3::Zero();
   Vec3 translation = Vec3::Zero();
-  double information = 0;  // point equivalents
+  double information = 0;
+  double std_dev = 0;
 };
 
 struct OdometryResult {
@@ -110,8 +122,13 @@ struct OdometryResult {
   int matched_points = 0;   // with a valid plane at the last association
   double voxel_size = 0;
   double line_spacing_deg = 0;  // elevation step between scan lines used by the plane test (0: off)
-  double scale_m = 0;       // rotation scale of the degeneracy analysis
-  std::array<double, 6> information{};  // eigenvalues of the pose information (ascending)
+  double scale_m = 0;       // RMS range of the matched points (rotation lever)
+  // Eigenvalues (ascending) of the rotation block (x scale_m^-2: point equivalents at scale_m) and of
+  // the translation block (point equivalents), each with the other marginalised.
+  std::array<double, 3> rotation_information{};
+  std::array<double, 3> translation_information{};
+  std::array<double, 3> rotation_std_deg{};  // per rotation eigen-direction, measurement only
+  // Weak directions: translation ones first, then rotation ones; weakest first within each.
   int weak_count = 0;
   std::array<WeakDirection, 6> weak{};
   std::size_t map_voxels = 0;
@@ -148,6 +165,7 @@ class IeskfOdometry {
   void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
                   Mat6& A, Vec6& b, double& rms_range2) const;
   void update();
+  int analyse_degeneracy(const Mat6& A, double L);  // fills result_'s degeneracy fields; weak count
   void insert_map();
 
   OdometryConfig config_;

@@ -176,6 +176,37 @@ TEST(LidarOdometry, CorridorIsReportedDegenerateAlongItsAxis) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.2);
 }
 
+// A single flat ground holds height, roll and pitch only: yaw (rotation about the normal) and the two
+// translations along the ground are weak. Yaw is caught by the rotation ratio (it gets no information
+// next to roll/pitch), the translations by the point-equivalent floor; roll/pitch are not flagged.
+TEST(LidarOdometry, GroundOnlyIsWeakInYawAndAlongTheGround) {
+  test::Scene flat;
+  flat.planes.push_back({Vec3::UnitZ(), 0.0});
+  test::SpinningLidar lidar;
+  lidar.rings = 32;
+  lidar.min_elevation_deg = -30;
+  lidar.max_elevation_deg = 0;
+  const test::PoseFn pose = [&](double t) {
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(1.0 * t, 0.0, 1.0);
+    return T;
+  };
+  const OdoRun run = run_synthetic(flat, lidar, pose, 8, {});
+  for (std::size_t k = 2; k < run.results.size(); ++k) {
+    const auto& r = run.results[k];
+    ASSERT_TRUE(r.degenerate) << k;
+    int yaw = 0, along = 0, other = 0;
+    for (int j = 0; j < r.weak_count; ++j) {
+      const auto& w = r.weak[static_cast<std::size_t>(j)];
+      if (w.rotation.norm() > 0.5) (std::abs(w.rotation.z()) > 0.9 ? yaw : other)++;
+      else (std::abs(w.translation.z()) < 0.1 ? along : other)++;
+    }
+    EXPECT_EQ(yaw, 1) << k;
+    EXPECT_EQ(along, 2) << k;
+    EXPECT_EQ(other, 0) << k;  // height, roll, pitch are held
+  }
+}
+
 TEST(LidarOdometry, EmptyScanKeepsPrediction) {
   const test::Scene scene = test::make_yard_scene();
   test::SpinningLidar lidar;

@@ -33,6 +33,7 @@ struct GroundArgs {
   std::string truth;
   int max_scans = -1;
   double rate = 10.0;
+  double line_span = lidar::OdometryConfig{}.plane_min_line_span;
   bool quiet = false;
 };
 
@@ -60,9 +61,16 @@ int run_ground(const GroundArgs& a) {
   auto seq = drivers::open_sequence(a.dataset, opt);
   std::size_t n = seq->info().lidar_count;
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
-  gpinit::LidarFrontend front;
+  gpinit::LidarFrontendConfig fcfg;
+  fcfg.odometry.plane_min_line_span = a.line_span;
+  gpinit::LidarFrontend front(fcfg);
   drivers::Truth truth;
-  if (!a.truth.empty()) truth = drivers::load_truth(a.truth);
+  if (!a.truth.empty()) {
+    truth = drivers::load_truth(a.truth);
+    // The planes are fitted to points deskewed to the sweep middle: judge them there when the truth has it.
+    if (!truth.ground_mid.empty()) truth.ground = truth.ground_mid;
+    else if (!a.quiet) std::fprintf(stderr, "ground: %s has no ground_mid; judging against scan-start truth\n", a.truth.c_str());
+  }
   std::ofstream csv;
   if (!a.csv.empty()) {
     csv.open(a.csv);
@@ -162,6 +170,9 @@ static const bool registered = register_command({
       app.add_flag("--binary", a->binary, "binary little-endian PLY (default ascii)");
       app.add_option("--truth", a->truth, "truth.yaml (simulator) to print the accuracy against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
+      app.add_option("--line-span", a->line_span,
+                     "plane supports must span this fraction of the scan-line spacing (0 = off; "
+                     "OdometryConfig::plane_min_line_span)");
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
       return [a] { return run_ground(*a); };

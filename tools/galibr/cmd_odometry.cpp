@@ -25,7 +25,7 @@ struct OdometryArgs {
   std::string reference;
   int max_scans = -1;
   double voxel = 0;
-  double line_span = 0;
+  double line_span = lidar::OdometryConfig{}.plane_min_line_span;
   double rate = 10.0;
   bool quiet = false;
 };
@@ -78,8 +78,13 @@ int run_odometry(const OdometryArgs& a) {
   };
   if (!a.truth.empty()) {
     const drivers::Truth t = drivers::load_truth(a.truth);
-    if (t.lidar_poses.empty()) throw std::runtime_error(a.truth + ": no lidar_poses");
-    report("vs truth", t.lidar_poses);
+    // The odometry's poses refer to the sweep middle: judge them there when the truth has it.
+    if (!t.lidar_poses_mid.empty()) {
+      report("vs truth", t.lidar_poses_mid);
+    } else {
+      if (t.lidar_poses.empty()) throw std::runtime_error(a.truth + ": no lidar_poses");
+      report("vs truth (scan starts; no lidar_poses_mid)", t.lidar_poses);
+    }
   }
   if (!a.reference.empty()) report("vs reference", drivers::read_kitti_poses(a.reference));
   return 0;

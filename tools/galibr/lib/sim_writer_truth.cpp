@@ -46,16 +46,24 @@ void write_truth(const fs::path& dir, const sim::Scenario& s) {
   drivers::write_file_atomic(dir / "camera_poses.txt", poses_text(s, s.image_stamps_ns, true));
   drivers::write_file_atomic(dir / "frame_poses.txt", poses_text(s, s.frame_stamps_ns, true));
 
-  std::string csv = "scan,stamp_ns,height_m,nx,ny,nz,roll_rad,pitch_rad\n";
+  // LiDAR odometry and ground planes refer to the middle of each sweep (points deskewed there); the
+  // truth at the sweep middle (scan start + period/2, which is the KITTI image stamp) judges them.
+  drivers::write_file_atomic(dir / "lidar_poses_mid.txt", poses_text(s, s.image_stamps_ns, false));
+  const auto ground_csv = [&s](const std::vector<std::int64_t>& stamps) {
+    std::string csv = "scan,stamp_ns,height_m,nx,ny,nz,roll_rad,pitch_rad\n";
+    char buf[256];
+    for (std::size_t k = 0; k < stamps.size(); ++k) {
+      const std::int64_t ns = stamps[k];
+      const sim::GroundSample g = sim::ground_truth(s.world, s.sim_T_lidar(ns), s.preset.ground_radius);
+      std::snprintf(buf, sizeof buf, "%zu,%lld,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f\n", k, static_cast<long long>(ns),
+                    g.height, g.normal_lidar.x(), g.normal_lidar.y(), g.normal_lidar.z(), g.roll, g.pitch);
+      csv += buf;
+    }
+    return csv;
+  };
+  drivers::write_file_atomic(dir / "ground_truth.csv", ground_csv(s.scan_stamps_ns));
+  drivers::write_file_atomic(dir / "ground_truth_mid.csv", ground_csv(s.image_stamps_ns));
   char buf[256];
-  for (std::size_t k = 0; k < s.scan_stamps_ns.size(); ++k) {
-    const std::int64_t ns = s.scan_stamps_ns[k];
-    const sim::GroundSample g = sim::ground_truth(s.world, s.sim_T_lidar(ns), s.preset.ground_radius);
-    std::snprintf(buf, sizeof buf, "%zu,%lld,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f\n", k, static_cast<long long>(ns), g.height,
-                  g.normal_lidar.x(), g.normal_lidar.y(), g.normal_lidar.z(), g.roll, g.pitch);
-    csv += buf;
-  }
-  drivers::write_file_atomic(dir / "ground_truth.csv", csv);
 
   const CameraIntrinsics& K = s.camera.intrinsics;
   std::string y;
@@ -72,6 +80,10 @@ void write_truth(const fs::path& dir, const sim::Scenario& s) {
   y += "# per scan: height of the LiDAR above the terrain along the local ground normal (m), that normal\n";
   y += "# in the LiDAR frame, roll/pitch of the LiDAR relative to the local plane (rad).\n";
   y += "ground: ground_truth.csv\n";
+  y += "# the same at each sweep middle (scan start + period/2 = times.txt), where LiDAR odometry poses and\n";
+  y += "# deskewed ground planes refer to:\n";
+  y += "lidar_poses_mid: lidar_poses_mid.txt\n";
+  y += "ground_mid: ground_truth_mid.csv\n";
   std::snprintf(buf, sizeof buf, "ground_plane_radius_m: %.3f\n", s.preset.ground_radius);
   y += buf;
   std::snprintf(buf, sizeof buf, "t0_ns: %lld\n", static_cast<long long>(s.t0_ns));
