@@ -94,6 +94,14 @@ TEST(SimOutput, KittiLayoutTruthAndRecordingAreComplete) {
   EXPECT_EQ(ground[0], "scan,stamp_ns,height_m,nx,ny,nz,roll_rad,pitch_rad");
   // Scan 0 is the world origin.
   EXPECT_EQ(lines(slurp(out / "lidar_poses.txt"))[0].substr(0, 15), "1.000000000e+00");
+  // The same truth at each sweep middle (what odometry poses and deskewed planes refer to): one line
+  // per scan, and not the scan-start poses (the rig moves during the sweep's first half).
+  for (const char* key : {"lidar_poses_mid: lidar_poses_mid.txt", "ground_mid: ground_truth_mid.csv"})
+    EXPECT_NE(truth.find(key), std::string::npos) << key;
+  const auto mid = lines(slurp(out / "lidar_poses_mid.txt"));
+  EXPECT_EQ(mid.size(), 4u);
+  EXPECT_NE(mid, lines(slurp(out / "lidar_poses.txt")));
+  EXPECT_EQ(lines(slurp(out / "ground_truth_mid.csv")).size(), 5u);
 
   if (!fs::exists(out / "recording")) GTEST_SKIP() << "this build writes no Ouster recording";
   const auto stamps = lines(slurp(out / "recording/frames/timestamps.txt"));
