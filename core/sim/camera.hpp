@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <vector>
 
 namespace galibr::sim {
 
@@ -27,5 +28,13 @@ void render_rows(const World& world, const Style& style, const CameraModel& came
                  cv::Mat& image);
 cv::Mat render(const World& world, const Style& style, const CameraModel& camera,
                const Isometry3& T_world_camera, std::uint64_t seed);
+// One exposure: the mean, in linear light and times `gain`, of the views from every pose of
+// `exposure` (sub-instants of an open shutter: motion blur along the true image motion); gamma
+// and noise are applied once, after the mean. A single pose and gain 1 is the plain render.
+void render_rows(const World& world, const Style& style, const CameraModel& camera,
+                 const std::vector<Isometry3>& exposure, double gain, std::uint64_t seed, int row_begin,
+                 int row_end, cv::Mat& image);
+cv::Mat render(const World& world, const Style& style, const CameraModel& camera,
+               const std::vector<Isometry3>& exposure, double gain, std::uint64_t seed);
 
 }  // namespace galibr::sim

@@ -115,3 +115,43 @@ TEST(SimOutput, KittiLayoutTruthAndRecordingAreComplete) {
 }
 
 }  // namespace
+
+// Degraded output: dropped KITTI images have no file (and the KITTI reader opens the folder with
+// the rest), a bump writes both extrinsics, bad options are refused by name.
+TEST(SimOutput, DegradedRunDropsImagesAndStatesTheBumpedTruth) {
+  const fs::path dir = galibr::test::temp_dir("sim_degraded");
+  ASSERT_EQ(run_sim("--preset car_urban --seed 3 --frames 6 --no-recording --drop-every 3 --bump-time 0.25 "
+                    "--bump-translation 0.04 0 0",
+                    dir / "d"),
+            0)
+      << slurp(dir / "d.log");
+  const fs::path img = dir / "d" / "kitti" / "image_2";
+  EXPECT_TRUE(fs::exists(img / "000000.png"));
+  EXPECT_TRUE(fs::exists(img / "000001.png"));
+  EXPECT_FALSE(fs::exists(img / "000002.png"));
+  EXPECT_TRUE(fs::exists(img / "000004.png"));
+  EXPECT_FALSE(fs::exists(img / "000005.png"));
+  const std::string truth = slurp(dir / "d" / "truth.yaml");
+  EXPECT_NE(truth.find("kitti_images_dropped: [2, 5]"), std::string::npos) << truth;
+  EXPECT_NE(truth.find("T_camera_lidar_after:"), std::string::npos);
+  // truth_after_bump.yaml: the camera moved 4 cm along its own x, so t changes by -4 cm in x.
+  const auto before = lines(truth), after = lines(slurp(dir / "d" / "truth_after_bump.yaml"));
+  auto tx = [](const std::vector<std::string>& l) {
+    for (std::size_t i = 0; i + 1 < l.size(); ++i)
+      if (l[i].rfind("T_camera_lidar:", 0) == 0) {
+        const std::string& row = l[i + 1];
+        return std::stod(row.substr(row.rfind(',') + 1));
+      }
+    return 1e9;
+  };
+  EXPECT_NEAR(tx(after) - tx(before), -0.04, 0.002);
+  // Rotations are given in degrees.
+  ASSERT_EQ(run_sim("--preset car_urban --frames 2 --no-kitti --no-recording --bump-time 0.1 --bump-rotation 0 1.5 0",
+                    dir / "r"),
+            0)
+      << slurp(dir / "r.log");
+  EXPECT_NE(slurp(dir / "r" / "truth.yaml").find("rotation_rad: [0.000000000, 0.026179939, 0.000000000]"),
+            std::string::npos);
+  EXPECT_NE(run_sim("--preset car_urban --frames 2 --drop-rate 1.5", dir / "bad"), 0);
+  EXPECT_NE(slurp(dir / "bad.log").find("drop_rate"), std::string::npos) << slurp(dir / "bad.log");
+}

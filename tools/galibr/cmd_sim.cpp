@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace {
+namespace sim = galibr::sim;
 
 int run(const galibr::tools::SimOptions& options) {
   const auto summary = galibr::tools::run_sim(options, std::cerr);
@@ -35,8 +38,47 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--threads", opt->threads, "worker threads (output does not depend on it)")->capture_default_str();
        app.add_flag("!--no-kitti", opt->kitti, "skip the KITTI layout");
        app.add_flag("!--no-recording", opt->recording, "skip the Ouster recording");
-       return [opt, out] {
+       // Degraded data (core/sim/degradation.hpp); all off by default.
+       auto bump_rot = std::make_shared<std::vector<double>>();
+       auto bump_trans = std::make_shared<std::vector<double>>();
+       sim::Degradation& d = opt->degradation;
+       app.add_option("--drop-rate", d.drop_rate, "degrade: drop each camera frame with this probability")
+           ->capture_default_str();
+       app.add_option("--drop-every", d.drop_every, "degrade: drop every N-th camera frame (0 = off)")
+           ->capture_default_str();
+       app.add_option("--blur-exposure", d.exposure_s,
+                      "degrade: motion blur, shutter open this long (s) around each frame stamp")
+           ->capture_default_str();
+       app.add_option("--blur-samples", d.exposure_samples,
+                      "sub-instants per blurred frame (0 = from the camera's image motion)")
+           ->capture_default_str();
+       app.add_option("--bump-time", d.bump_time_s,
+                      "degrade: the camera is bumped at this time (s after the first scan; < 0 = off)")
+           ->capture_default_str();
+       app.add_option("--bump-rotation", *bump_rot, "bump rotation vector in the camera frame, degrees (x y z)")
+           ->expected(3);
+       app.add_option("--bump-translation", *bump_trans, "bump translation in the camera frame, metres (x y z)")
+           ->expected(3);
+       app.add_option("--image-noise", d.extra_noise_sigma, "degrade: extra image noise sigma (grey levels)")
+           ->capture_default_str();
+       app.add_option("--gain", d.gain, "degrade: exposure gain on linear light")->capture_default_str();
+       app.add_option("--gain-jitter", d.gain_jitter, "degrade: per-frame gain drawn in [1-J, 1+J]")
+           ->capture_default_str();
+       return [opt, out, bump_rot, bump_trans] {
          opt->out = *out;
+         if (bump_rot->size() == 3)
+           opt->degradation.bump_rotation_rad =
+               galibr::Vec3((*bump_rot)[0], (*bump_rot)[1], (*bump_rot)[2]) * (3.14159265358979323846 / 180.0);
+         if (bump_trans->size() == 3)
+           opt->degradation.bump_translation_m = galibr::Vec3((*bump_trans)[0], (*bump_trans)[1], (*bump_trans)[2]);
+         if (const std::string why = galibr::sim::validate(opt->degradation); !why.empty()) {
+           std::cerr << "galibr sim: bad degradation option: " << why << "\n";
+           return 2;
+         }
+         if (!opt->degradation.bumps() && (!bump_rot->empty() || !bump_trans->empty())) {
+           std::cerr << "galibr sim: --bump-rotation/--bump-translation need --bump-time\n";
+           return 2;
+         }
          return run(*opt);
        };
      }});

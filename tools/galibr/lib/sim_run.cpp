@@ -61,7 +61,7 @@ std::string numbered(const char* fmt, std::size_t k) {
 
 SimSummary run_sim(const SimOptions& opt, std::ostream& log) {
   const sim::SimPreset preset = sim::make_preset(opt.preset);
-  auto scenario = sim::make_scenario(preset, opt.seed, opt.frames);
+  auto scenario = sim::make_scenario(preset, opt.seed, opt.frames, opt.degradation);
   sim::Scenario& s = *scenario;
   const bool ouster = preset.lidar == sim::LidarKind::kOusterOs0_128;
 #if GALIBR_SIM_RECORDING
@@ -129,8 +129,13 @@ SimSummary run_sim(const SimOptions& opt, std::ostream& log) {
     const auto k = static_cast<std::size_t>(j);
     const bool kitti_image = k < n_images;
     const std::size_t idx = kitti_image ? k : k - n_images;
+    if (kitti_image && s.image_dropped[idx]) {  // a dropped frame: no file
+      progress.tick("image (dropped)", idx, n_images);
+      return;
+    }
     const std::int64_t ns = kitti_image ? s.image_stamps_ns[idx] : s.frame_stamps_ns[idx];
-    const cv::Mat image = sim::render(s.world, preset.style, s.camera, s.sim_T_camera(ns),
+    const double gain = sim::frame_gain(s.degradation, s.seed, kitti_image ? 0 : 1, idx);
+    const cv::Mat image = sim::render(s.world, preset.style, s.camera, s.sim_T_camera_exposure(ns), gain,
                                       kitti_image ? s.image_seed(idx) : s.frame_seed(idx));
     write_png(kitti_image ? kitti / "image_2" / numbered("%06zu.png", idx) : rec / "frames" / numbered("%06zu.png", idx),
               image);
@@ -139,7 +144,8 @@ SimSummary run_sim(const SimOptions& opt, std::ostream& log) {
 
   SimSummary summary;
   summary.scans = static_cast<int>(n_scans);
-  summary.images = static_cast<int>(n_images);
+  summary.images = static_cast<int>(
+      std::count(s.image_dropped.begin(), s.image_dropped.begin() + static_cast<std::ptrdiff_t>(n_images), false));
   summary.frames = static_cast<int>(n_frames);
   summary.seconds = progress.elapsed();
   return summary;

@@ -6,6 +6,8 @@
 //                   frames/timestamps.txt) — Ouster presets only
 //   DIR/truth.yaml  + lidar_poses.txt, camera_poses.txt, frame_poses.txt, ground_truth.csv
 // Work is split across `threads` threads; output does not depend on the split.
+#include "core/sim/degradation.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -21,6 +23,7 @@ struct SimOptions {
   int threads = 2;
   bool kitti = true;
   bool recording = true;
+  sim::Degradation degradation;  // off by default (see core/sim/degradation.hpp)
 };
 
 struct SimSummary {

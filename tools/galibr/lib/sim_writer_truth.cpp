@@ -3,7 +3,9 @@
 #include "core/sim/ground_truth.hpp"
 #include "drivers/io/text_file.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace galibr::tools {
 namespace fs = std::filesystem;
@@ -36,6 +38,45 @@ std::string matrix_yaml(const Mat4& M) {
     out += buf;
   }
   return out;
+}
+
+std::string degradation_yaml(const sim::Scenario& s) {
+  const sim::Degradation& d = s.degradation;
+  if (!d.any()) return "degradation: none\n";
+  std::string y = "degradation:\n";
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "  drop_rate: %.4f\n  drop_every: %d\n", d.drop_rate, d.drop_every);
+  y += buf;
+  std::string dropped;
+  for (std::size_t k = 0; k < s.image_dropped.size(); ++k)
+    if (s.image_dropped[k]) dropped += (dropped.empty() ? "" : ", ") + std::to_string(k);
+  y += "  kitti_images_dropped: [" + dropped + "]   # no image_2 file; camera_poses.txt keeps their lines\n";
+  std::snprintf(buf, sizeof buf, "  exposure_s: %.6f\n  exposure_samples: %d\n", d.exposure_s, d.exposure_samples);
+  y += buf;
+  std::snprintf(buf, sizeof buf, "  extra_noise_sigma: %.3f\n  gain: %.4f\n  gain_jitter: %.4f\n", d.extra_noise_sigma,
+                d.gain, d.gain_jitter);
+  y += buf;
+  if (d.bumps()) {
+    y += "bump:   # the camera moves on the rig: T_camera_lidar above holds before t, this one from t on\n";
+    std::snprintf(buf, sizeof buf, "  time_s: %.6f\n  time_ns: %lld\n", d.bump_time_s,
+                  static_cast<long long>(s.t0_ns + std::llround(d.bump_time_s * 1e9)));
+    y += buf;
+    std::snprintf(buf, sizeof buf, "  rotation_rad: [%.9f, %.9f, %.9f]   # in the camera frame before the bump\n",
+                  d.bump_rotation_rad.x(), d.bump_rotation_rad.y(), d.bump_rotation_rad.z());
+    y += buf;
+    std::snprintf(buf, sizeof buf, "  translation_m: [%.9f, %.9f, %.9f]\n", d.bump_translation_m.x(),
+                  d.bump_translation_m.y(), d.bump_translation_m.z());
+    y += buf;
+    y += "  T_camera_lidar_after:\n";
+    const std::string m = matrix_yaml(sim::bumped_T_camera_lidar(d, s.T_camera_lidar).matrix());
+    for (std::size_t i = 0; i < m.size();) {  // indent by two more
+      const std::size_t e = m.find('\n', i);
+      y += "  " + m.substr(i, e - i + 1);
+      i = e + 1;
+    }
+    y += "  truth_after: truth_after_bump.yaml\n";
+  }
+  return y;
 }
 
 }  // namespace
@@ -88,7 +129,17 @@ void write_truth(const fs::path& dir, const sim::Scenario& s) {
                 s.preset.lidar == sim::LidarKind::kOusterOs0_128 ? "OS-0-128" : "HDL-64-like",
                 s.scan_stamps_ns.size(), s.frame_stamps_ns.size());
   y += buf;
+  y += degradation_yaml(s);
   drivers::write_file_atomic(dir / "truth.yaml", y);
+  if (s.degradation.bumps()) {
+    // The same truth with the extrinsic after the bump, for `galibr eval --truth`.
+    const std::string key = "T_camera_lidar:\n" + matrix_yaml(s.T_camera_lidar.matrix());
+    std::string after = y;
+    after.replace(after.find(key), key.size(),
+                  "T_camera_lidar:   # after the bump (see bump: below)\n" +
+                      matrix_yaml(sim::bumped_T_camera_lidar(s.degradation, s.T_camera_lidar).matrix()));
+    drivers::write_file_atomic(dir / "truth_after_bump.yaml", after);
+  }
 }
 
 }  // namespace galibr::tools
