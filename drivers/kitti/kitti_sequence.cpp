@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <functional>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace galibr::drivers {
 namespace fs = std::filesystem;
@@ -143,17 +145,39 @@ std::unique_ptr<Sequence> open_kitti_odometry(const fs::path& dir, const OpenOpt
   const fs::path times = dir / "times.txt";
   if (fs::exists(times)) {
     seq->frame_stamps_ = read_kitti_odometry_times(times);
-    if (seq->frame_stamps_.size() != seq->images_.size())
+    if (seq->frame_stamps_.size() != seq->scans_.size())
       throw InputError(times.string(), "has " + std::to_string(seq->frame_stamps_.size()) +
-                                           " lines but " + cam_dir + "/ has " +
-                                           std::to_string(seq->images_.size()) + " images");
-    if (seq->scans_.size() != seq->images_.size())
+                                           " lines but velodyne/ has " + std::to_string(seq->scans_.size()) +
+                                           " scans (odometry scans are index-aligned)");
+    if (seq->images_.size() > seq->scans_.size())
       throw InputError((dir / "velodyne").string(),
                        "has " + std::to_string(seq->scans_.size()) + " scans but " + cam_dir + "/ has " +
                            std::to_string(seq->images_.size()) + " images (odometry scans are index-aligned)");
     const double period = median_period_s(seq->frame_stamps_, 1.0 / options.nominal_rate_hz);
     const auto half = static_cast<std::int64_t>(std::llround(period * 0.5e9));
     for (const auto t : seq->frame_stamps_) seq->scan_stamps_.push_back(t - half);
+    if (seq->images_.size() < seq->scans_.size()) {
+      // Dropped camera frames: image NNNNNN.png is the frame of times.txt line NNNNNN.
+      std::vector<std::int64_t> stamps;
+      for (const fs::path& image : seq->images_) {
+        const std::string stem = image.stem().string();
+        std::size_t used = 0;
+        unsigned long index = 0;
+        try {
+          index = std::stoul(stem, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != stem.size() || stem.empty() || index >= seq->frame_stamps_.size())
+          throw InputError(image.string(), "with fewer images than scans, image names must be frame numbers below " +
+                                               std::to_string(seq->frame_stamps_.size()) + " (times.txt lines)");
+        stamps.push_back(seq->frame_stamps_[index]);
+      }
+      seq->info_.warnings.push_back(cam_dir + "/ has " + std::to_string(seq->images_.size()) + " images for " +
+                                    std::to_string(seq->scans_.size()) +
+                                    " scans: missing frames are taken as dropped (images paired with times.txt by number)");
+      seq->frame_stamps_ = std::move(stamps);
+    }
   } else {
     seq->info_.warnings.push_back(times.string() + " missing: using the nominal rate of " +
                                   format_rate(options.nominal_rate_hz) + " Hz for both sensors");

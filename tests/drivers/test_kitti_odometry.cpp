@@ -37,6 +37,41 @@ TEST(KittiOdometry, ReadsSyntheticSequence) {
   EXPECT_EQ(f.stamp_ns, 203'000'000);
 }
 
+TEST(KittiOdometry, MissingImagesAreDroppedFramesPairedByNumber) {
+  const auto dir = test::temp_dir("kitti_odo_drop");
+  test::write_kitti_odometry(dir, 4, /*with_tr=*/false);
+  std::filesystem::remove(dir / "image_0" / "000001.png");
+  OpenOptions opt;
+  opt.quiet = true;
+  auto seq = open_sequence(dir, opt);
+  EXPECT_EQ(seq->info().lidar_count, 4u);
+  ASSERT_EQ(seq->info().frame_count, 3u);
+  // Frames 0, 2, 3 keep the camera instants of their times.txt lines; scans keep all four.
+  EXPECT_EQ(seq->frame_stamp_ns(0), 3'000'000);
+  EXPECT_EQ(seq->frame_stamp_ns(1), 203'000'000);
+  EXPECT_EQ(seq->frame_stamp_ns(2), 303'000'000);
+  EXPECT_EQ(seq->lidar_stamp_ns(1), 53'000'000);
+  EXPECT_EQ(seq->frame(1).stamp_ns, 203'000'000);
+  bool warned = false;
+  for (const auto& w : seq->info().warnings) warned = warned || w.find("dropped") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(KittiOdometry, MissingImagesWithUnnumberedNamesAreAnError) {
+  const auto dir = test::temp_dir("kitti_odo_drop_bad");
+  test::write_kitti_odometry(dir, 3, /*with_tr=*/false);
+  std::filesystem::rename(dir / "image_0" / "000001.png", dir / "image_0" / "frame_b.png");
+  std::filesystem::remove(dir / "image_0" / "000002.png");
+  OpenOptions opt;
+  opt.quiet = true;
+  try {
+    open_sequence(dir, opt);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_b.png"), std::string::npos) << e.what();
+  }
+}
+
 TEST(KittiOdometry, TruthFromTrAddsCameraOffset) {
   const auto dir = test::temp_dir("kitti_odo_truth");
   test::write_kitti_odometry(dir, 1, true);
