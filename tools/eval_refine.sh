@@ -7,30 +7,58 @@
 # converged (error > 5 cm or > 1 deg on any axis; must be 0).
 #   tools/eval_refine.sh [BUILD_DIR] [SEEDS] [FRAMES]       e.g. tools/eval_refine.sh build "1 2 3 4 5" 60
 # PRESETS="car_urban car_rural" limits the presets; KEEP=1 keeps the work folder (printed).
+# DEGRADE="none drop blur bump noise" runs each preset x seed once per listed degradation (`galibr
+# sim` options, core/sim/degradation.hpp; default "none"):
+#   drop  - 20 % of the camera frames dropped at random      (--drop-rate 0.2)
+#   blur  - motion blur, 10 ms exposure                      (--blur-exposure 0.01)
+#   bump  - the camera is bumped half-way through: 1.5 deg about its x, 1 deg about its z, 6 cm
+#           along its x (--bump-time T/2 ...); a converged answer counts as wrong only when it is
+#           wrong against both the extrinsic before and the one after the bump
+#   noise - image noise sigma 6 grey levels and a per-frame gain in [0.7, 1.3]
 set -euo pipefail
 BUILD=${1:-build}
 SEEDS=${2:-"1 2 3 4 5"}
 FRAMES=${3:-0}
 PRESETS=${PRESETS:-"quadruped_forest quadruped_rough car_rural car_urban"}
+DEGRADE=${DEGRADE:-none}
 GALIBR="$BUILD/bin/galibr"
 WORK=$(mktemp -d /tmp/eval_refine.XXXXXX)
 if [ "${KEEP:-0}" = "1" ]; then echo "work folder: $WORK"; else trap 'rm -rf "$WORK"' EXIT; fi
 ROWS="$WORK/rows.jsonl"
 : > "$ROWS"
+degrade_flags() {  # $1 = degradation name, $2 = scans of the run
+  case "$1" in
+    none) ;;
+    drop) echo --drop-rate 0.2 ;;
+    blur) echo --blur-exposure 0.01 ;;
+    bump) echo --bump-time "$(python3 -c "print($2 * 0.05)")" --bump-rotation 1.5 0 1.0 --bump-translation 0.06 0 0 ;;
+    noise) echo --image-noise 6 --gain-jitter 0.3 ;;
+    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise)" >&2; exit 2 ;;
+  esac
+}
+default_frames() { case "$1" in quadruped_*) echo 120 ;; car_rural) echo 100 ;; *) echo 150 ;; esac; }
 for p in $PRESETS; do
   for s in $SEEDS; do
-    d="$WORK/${p}_$s"
+   for g in $DEGRADE; do
+    d="$WORK/${p}_${s}_$g"
     extra=()
+    n=$FRAMES
     [ "$FRAMES" != "0" ] && extra=(--frames "$FRAMES")
-    "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" --no-recording "${extra[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s" >&2; continue; }
+    [ "$FRAMES" = "0" ] && n=$(default_frames "$p")
+    # shellcheck disable=SC2207
+    flags=($(degrade_flags "$g" "$n"))
+    "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" --no-recording "${extra[@]}" "${flags[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s $g" >&2; continue; }
     t0=$(date +%s.%N)
     "$GALIBR" calibrate "$d/kitti" -o "$d/result.yaml" --progress-every 0 2> "$d.cal.log" || true
     t1=$(date +%s.%N)
     "$GALIBR" eval "$d/result.yaml" --truth "$d/truth.yaml" --json > "$d.eval.json" 2> "$d.eval.log" || true
-    python3 - "$p" "$s" "$d" "$t0" "$t1" >> "$ROWS" <<'PY'
-import json, sys, yaml
-p, s, d, t0, t1 = sys.argv[1:6]
-row = {"preset": p, "seed": int(s), "calibrate_s": float(t1) - float(t0)}
+    if [ -f "$d/truth_after_bump.yaml" ]; then
+      "$GALIBR" eval "$d/result.yaml" --truth "$d/truth_after_bump.yaml" --json > "$d.eval_after.json" 2>> "$d.eval.log" || true
+    fi
+    python3 - "$p" "$s" "$d" "$t0" "$t1" "$g" >> "$ROWS" <<'PY'
+import json, os, sys, yaml
+p, s, d, t0, t1, g = sys.argv[1:7]
+row = {"preset": p, "seed": int(s), "degrade": g, "calibrate_s": float(t1) - float(t0)}
 try:
     res = yaml.safe_load(open(d + "/result.yaml"))
     row["status"] = res.get("status", "?")
@@ -40,11 +68,21 @@ try:
     row["err"] = ev["translation_cm"] + ev["rotation_deg"]
     if ev.get("init"):
         row["init"] = ev["init"]["translation_cm"] + ev["init"]["rotation_deg"]
+    if os.path.exists(d + ".eval_after.json"):  # bumped: score against the nearer of the two truths
+        ea = json.loads(open(d + ".eval_after.json").read().strip().splitlines()[-1])
+        after = ea["translation_cm"] + ea["rotation_deg"]
+        score = lambda e: max(max(e[:3]) / 5.0, max(e[3:]) / 1.0)
+        row["truth"] = "after" if score(after) < score(row["err"]) else "before"
+        if row["truth"] == "after":
+            row["err"] = after
+            if ea.get("init"):
+                row["init"] = ea["init"]["translation_cm"] + ea["init"]["rotation_deg"]
 except Exception as e:
     row["error"] = str(e)
 print(json.dumps(row))
 PY
     tail -n1 "$ROWS"
+   done
   done
 done
 python3 - "$ROWS" <<'PY'
@@ -52,18 +90,21 @@ import json, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
 def wrong(e): return max(e[:3]) > 5.0 or max(e[3:]) > 1.0
 f6 = lambda e: " ".join("%6.2f" % v for v in e) if e else "     -" * 6
-print("\n%-17s %4s %-13s %-22s | %-41s | %-41s | %s" % ("preset", "seed", "status", "reason",
+print("\n%-17s %4s %-6s %-13s %-22s | %-41s | %-41s | %s" % ("preset", "seed", "degr.", "status", "reason",
       "reported |err| x y z cm, r p y deg", "GP-init |err| x y z cm, r p y deg", "calib s"))
 for r in rows:
-    print("%-17s %4d %-13s %-22s | %s | %s | %5.1f" % (r["preset"], r["seed"], r.get("status", "?"), r.get("reason", r.get("error", ""))[:22],
-          f6(r.get("err")), f6(r.get("init")), r.get("calibrate_s", -1)))
+    print("%-17s %4d %-6s %-13s %-22s | %s | %s | %5.1f" % (r["preset"], r["seed"], r.get("degrade", "none"), r.get("status", "?"),
+          r.get("reason", r.get("error", ""))[:22], f6(r.get("err")), f6(r.get("init")), r.get("calibrate_s", -1)))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
-for g in sorted(set(r["preset"] for r in rows)) + ["ALL"]:
-    sel = [r for r in rows if g == "ALL" or r["preset"] == g]
+groups = sorted(set(r["preset"] for r in rows))
+degrades = sorted(set(r.get("degrade", "none") for r in rows))
+if len(degrades) > 1: groups += ["degrade=" + x for x in degrades]
+for g in groups + ["ALL"]:
+    sel = [r for r in rows if g == "ALL" or r["preset"] == g or g == "degrade=" + r.get("degrade", "none")]
     conv = [r for r in sel if r.get("status") == "converged" and "err" in r]
     bad = sum(1 for r in conv if wrong(r["err"]))
-    if g != "ALL": total_wrong += bad
+    if g != "ALL" and not g.startswith("degrade="): total_wrong += bad
     med = [st.median([r["err"][a] for r in conv]) for a in range(6)] if conv else None
     worst = [max(r["err"][a] for r in conv) for a in range(6)] if conv else None
     print("  %-17s converged %2d/%-2d  wrong-converged %d  median %s  worst %s" % (g, len(conv), len(sel), bad, f6(med), f6(worst)))
