@@ -11,10 +11,21 @@
 namespace galibr::drivers {
 
 std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path.string(), "cannot open for reading (" + std::string(std::strerror(errno)) + ")");
+  // One read into a buffer of the file's size (no stream growth, no second copy).
+  const std::streamoff size = in.tellg();
+  if (size > 0) {
+    std::string out(static_cast<std::size_t>(size), '\0');
+    in.seekg(0);
+    if (in.read(out.data(), size) && in.gcount() == size && in.peek() == std::char_traits<char>::eof()) return out;
+    in.clear();
+  }
+  // Not a regular file of known size (or it changed while read): read it as a stream.
+  in.seekg(0);
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string(), "read error (" + std::string(std::strerror(errno)) + ")");
   return ss.str();
 }
 

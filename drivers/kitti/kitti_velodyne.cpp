@@ -8,17 +8,23 @@
 
 namespace galibr::drivers {
 
-float kitti_point_time(float x, float y, double period_s) {
+namespace {
+float time_from_azimuth(double azimuth, double period_s) {
   constexpr double kTwoPi = 6.283185307179586;
-  double frac = 0.5 - std::atan2(static_cast<double>(y), static_cast<double>(x)) / kTwoPi;
+  double frac = 0.5 - azimuth / kTwoPi;
   if (frac < 0) frac = 0;
   if (frac >= 1) frac = std::nextafter(1.0, 0.0);
   return static_cast<float>(frac * period_s);
 }
+}  // namespace
+
+float kitti_point_time(float x, float y, double period_s) {
+  return time_from_azimuth(std::atan2(static_cast<double>(y), static_cast<double>(x)), period_s);
+}
 
 LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns,
                               double period_s) {
-  const std::vector<std::uint8_t> bytes = read_binary_file(path);
+  const std::string bytes = read_text_file(path);  // the raw bytes, without a second copy
   if (bytes.size() % 16 != 0)
     throw InputError(path.string(), "size " + std::to_string(bytes.size()) +
                                         " bytes is not a multiple of 16 (expected float32 x, y, z, "
@@ -39,7 +45,8 @@ LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t st
     std::memcpy(v, bytes.data() + 16 * i, sizeof v);
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
       throw InputError(path.string(), "point " + std::to_string(i) + " is not finite");
-    const float az = std::atan2(v[1], v[0]);
+    const double azimuth = std::atan2(static_cast<double>(v[1]), static_cast<double>(v[0]));  // once per point
+    const auto az = static_cast<float>(azimuth);
     if (i > 0) {
       if (az - prev_az < -3.14159f) wrapped = true;
       else if (wrapped && prev_az < 0 && az >= 0) {
@@ -53,7 +60,7 @@ LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t st
     p.y = v[1];
     p.z = v[2];
     p.intensity = v[3];
-    p.time_s = kitti_point_time(v[0], v[1], period_s);
+    p.time_s = time_from_azimuth(azimuth, period_s);
     p.ring = static_cast<std::uint16_t>(ring);
     const double frac = period_s > 0 ? p.time_s / period_s : 0.0;
     p.column = static_cast<std::uint16_t>(
