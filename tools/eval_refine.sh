@@ -68,6 +68,26 @@ try:
     row["err"] = ev["translation_cm"] + ev["rotation_deg"]
     if ev.get("init"):
         row["init"] = ev["init"]["translation_cm"] + ev["init"]["rotation_deg"]
+    q = res.get("quality", {}) or {}
+    if "refine_T_00" in q:  # the refined extrinsic, confirmed or not: its error against the truth
+        import math
+        def truth_T(path):
+            return [[float(v) for v in row_] for row_ in yaml.safe_load(open(path))["T_camera_lidar"]]
+        def err_of(T, G):  # camera axes, E = T * G^-1, like `galibr eval` (plain lists: no numpy here)
+            Rg = [[G[j][i] for j in range(3)] for i in range(3)]  # G^-1 = [R^T, -R^T t]
+            tg = [-sum(Rg[i][j] * G[j][3] for j in range(3)) for i in range(3)]
+            R = [[sum(T[i][k] * Rg[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+            t = [sum(T[i][k] * tg[k] for k in range(3)) + T[i][3] for i in range(3)]
+            roll = math.degrees(math.atan2(R[2][1], R[2][2]))
+            pitch = math.degrees(-math.asin(max(-1.0, min(1.0, R[2][0]))))
+            yaw = math.degrees(math.atan2(R[1][0], R[0][0]))
+            return [abs(v) for v in [100 * t[0], 100 * t[1], 100 * t[2], roll, pitch, yaw]]
+        T = [[float(q["refine_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
+        truths = [d + "/truth.yaml"] + ([d + "/truth_after_bump.yaml"] if os.path.exists(d + "/truth_after_bump.yaml") else [])
+        row["refined"] = min((err_of(T, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        row["halves_cm_deg"] = [100 * float(q.get("refine_subset_translation_m", -0.01)), float(q.get("refine_subset_rotation_deg", -1))]
+        row["sigma_cm_deg"] = [100 * float(q.get("refine_sigma_%d" % i, -0.01)) for i in range(3)] + \
+                              [math.degrees(float(q.get("refine_sigma_%d" % i, -1))) for i in range(3, 6)]
     if os.path.exists(d + ".eval_after.json"):  # bumped: score against the nearer of the two truths
         ea = json.loads(open(d + ".eval_after.json").read().strip().splitlines()[-1])
         after = ea["translation_cm"] + ea["rotation_deg"]
@@ -95,6 +115,9 @@ print("\n%-17s %4s %-6s %-13s %-22s | %-41s | %-41s | %s" % ("preset", "seed", "
 for r in rows:
     print("%-17s %4d %-6s %-13s %-22s | %s | %s | %5.1f" % (r["preset"], r["seed"], r.get("degrade", "none"), r.get("status", "?"),
           r.get("reason", r.get("error", ""))[:22], f6(r.get("err")), f6(r.get("init")), r.get("calibrate_s", -1)))
+    if "refined" in r:
+        print("%-17s %4s %-6s %-36s | %s | sigma %s | halves %.1f cm %.2f deg" % ("", "", "", "  refined (confirmed or not)",
+              f6(r["refined"]), f6(r["sigma_cm_deg"]), r["halves_cm_deg"][0], r["halves_cm_deg"][1]))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))

@@ -397,6 +397,20 @@ Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
     i = j;
   }
   u.segments = segments;
+  // Coarser clusters: all residuals of one keyframe. Segment clusters still treat two segments of
+  // one keyframe as independent, but an error of that keyframe's pose or stamp, or of the image
+  // (blur, rolling exposure), shifts all of them together.
+  Mat6 B_kf = Mat6::Zero();
+  int frames = 0;
+  for (std::size_t i = 0; i < clusters.size();) {
+    Vec6 gsum = Vec6::Zero();
+    const long kf = clusters[i].first / 1000000L;
+    std::size_t j = i;
+    for (; j < clusters.size() && clusters[j].first / 1000000L == kf; ++j) gsum += clusters[j].second;
+    B_kf.noalias() += gsum * gsum.transpose();
+    ++frames;
+    i = j;
+  }
   if (!H.allFinite() || n <= 6) return u;
   Vec6 dsq;
   for (int i = 0; i < 6; ++i) dsq(i) = H(i, i) > 0 ? 1.0 / std::sqrt(H(i, i)) : 0.0;
@@ -421,8 +435,13 @@ Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
   const Mat6 cov_classic = s2 * Hinv;
   const double small = segments > 6 ? static_cast<double>(segments) / (segments - 6) : 1e6;
   const Mat6 cov_cluster = small * Hinv * B * Hinv;
+  // A sandwich over G clusters estimates 21 covariance entries from G gradient sums: with fewer
+  // than 12 keyframes it is too noisy to use (the segment clusters still apply).
+  const Mat6 cov_keyframe = frames >= 12 ? (static_cast<double>(frames) / (frames - 6)) * Hinv * B_kf * Hinv
+                                         : Mat6::Zero().eval();
   for (int i = 0; i < 6; ++i)
-    u.sigma[static_cast<std::size_t>(i)] = std::sqrt(std::max({cov_classic(i, i), cov_cluster(i, i), 0.0}));
+    u.sigma[static_cast<std::size_t>(i)] =
+        std::sqrt(std::max({cov_classic(i, i), cov_cluster(i, i), cov_keyframe(i, i), 0.0}));
   u.ok = true;
   return u;
 }
@@ -514,7 +533,8 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     Isometry3 offset = Isometry3::Identity();
     offset.linear() = geometry::so3_exp(Vec3::Constant(config.subset_start_offset_rad));
     offset.translation() = Vec3::Constant(config.subset_start_offset_m);
-    const SolveOutcome sa = solve(A, offset * T_init), sb = solve(B, offset.inverse() * T_init);
+    const Isometry3& base = config.subset_start_from_solution ? full.T : T_init;
+    const SolveOutcome sa = solve(A, offset * base), sb = solve(B, offset.inverse() * base);
     const Uncertainty ua = uncertainty(A, sa), ub = uncertainty(B, sb);
     res.T_half_a = sa.T;
     res.T_half_b = sb.T;
@@ -524,6 +544,22 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     f.subset_rotation_rad = rotation_angle(D.linear());
     const int need = std::max(1, config.gates.min_edge_points / 2);
     f.subset_halves_ok = ua.ok && ub.ok && ua.inliers >= need && ub.inliers >= need;
+    // Split-half floor on sigma, per axis. The model sigma (Hessian, sandwich over segments and
+    // keyframes) sees only the scatter of the residuals; a bias shared by the matches of a region
+    // (silhouette offsets, keyframe accumulation, timing) does not show in it, and it understated
+    // the real error ~10x on simulated and KITTI runs. Two disjoint halves are two estimates with
+    // independent data: var(a - b) = 2 var(half) ~ 4 var(full), so |a - b| / 2 per axis is a direct,
+    // if one-sample, estimate of the full solution's error. The reported sigma is the larger.
+    if (config.subset_sigma_floor) {
+      const Vec3 dt = D.translation(), dr = geometry::so3_log(D.linear());
+      for (int i = 0; i < 3; ++i) {
+        auto& st = res.sigma[static_cast<std::size_t>(i)];
+        auto& sr = res.sigma[static_cast<std::size_t>(3 + i)];
+        if (st >= 0) st = std::max(st, 0.5 * std::abs(dt(i)));
+        if (sr >= 0) sr = std::max(sr, 0.5 * std::abs(dr(i)));
+      }
+      f.sigma = res.sigma;
+    }
   }
 
   const GateVerdict v = evaluate_gates(config.gates, f);
@@ -546,6 +582,11 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     q["refine_subset_translation_m"] = f.subset_translation_m;
     q["refine_subset_rotation_deg"] = geometry::rad2deg(f.subset_rotation_rad);
   }
+  // The refined extrinsic itself (rows 0-2 of T_camera_lidar), also when it is not confirmed and
+  // so not reported: lets an evaluation against a truth say how far the refinement got.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
+      q["refine_T_" + std::to_string(r) + std::to_string(c)] = full.T.matrix()(r, c);
   return res;
 }
 

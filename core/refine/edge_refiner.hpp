@@ -62,6 +62,10 @@ struct RefineConfig {
   double subset_start_offset_m = 0.04;
   double subset_start_offset_rad = 0.2 * 3.14159265358979323846 / 180.0;
   int min_keyframes = 2;
+  // Where the halves' displaced starts are centred: the full solution (true) or the start extrinsic.
+  bool subset_start_from_solution = false;
+  // Sigma per axis is at least half the halves' disagreement on that axis (see refine_extrinsic).
+  bool subset_sigma_floor = true;
 };
 
 // What one coarse-to-fine level ended with (diagnostics).

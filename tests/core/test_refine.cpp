@@ -243,6 +243,39 @@ TEST(Refine, OnlyVerticalEdgesLeaveVerticalTranslationUnobservable) {
   EXPECT_LT(r.observability[1], 0.05);
 }
 
+TEST(Refine, SigmaIsAtLeastHalfTheHalvesDisagreementPerAxis) {
+  // The split-half floor: each axis' sigma >= |half A - half B| / 2 on that axis. The even and
+  // odd keyframes are rendered with extrinsics 1.5 cm apart along camera x (a bias that differs
+  // between keyframes, e.g. a timing or pose error): the residual scatter, and so the model sigma,
+  // cannot see it; the halves can.
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const Isometry3 T_shift = perturb(T_true, Vec3(0.015, 0, 0), Vec3::Zero());
+  const auto even = box_scene(K, T_true, 4, 7), odd = box_scene(K, T_shift, 4, 8);
+  std::vector<RefineKeyframe> kfs;
+  for (std::size_t i = 0; i < 4; ++i) {
+    kfs.push_back(even[i]);
+    kfs.push_back(odd[i]);
+  }
+  const Isometry3 T0 = perturb(T_true, Vec3(0.05, -0.04, 0.05), Vec3(deg2rad(0.8), deg2rad(-0.6), deg2rad(0.5)));
+  RefineConfig cfg;
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
+  cfg.subset_sigma_floor = false;
+  const RefineResult m = refine_extrinsic(cfg, K, kfs, T0);
+  ASSERT_TRUE(r.figures.subset_checked);
+  const Isometry3 D = r.T_half_a * r.T_half_b.inverse();
+  const Vec3 dt = D.translation(), dr = geometry::so3_log(D.linear());
+  bool floor_binds = false;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(r.sigma[i], 0.5 * std::abs(dt(i)) - 1e-15) << "axis " << i;
+    EXPECT_GE(r.sigma[3 + i], 0.5 * std::abs(dr(i)) - 1e-15) << "axis " << i;
+    EXPECT_GE(r.sigma[i], m.sigma[i]);
+    EXPECT_GE(r.sigma[3 + i], m.sigma[3 + i]);
+    floor_binds = floor_binds || m.sigma[i] < 0.5 * std::abs(dt(i)) || m.sigma[3 + i] < 0.5 * std::abs(dr(i));
+  }
+  EXPECT_TRUE(floor_binds) << "the halves agree better than the model sigma on every axis: the test shows nothing";
+}
+
 TEST(Refine, SigmaReflectsAWeakAxis) {
   // Mostly vertical poles with one short horizontal box per keyframe: the vertical translation is
   // observable but weak, so its sigma must be much larger than in the rich box scene.
