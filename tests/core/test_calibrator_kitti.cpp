@@ -11,8 +11,10 @@
 
 #include <gtest/gtest.h>
 
+
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 
 using namespace galibr;
@@ -79,12 +81,13 @@ void print_keyframes(const Calibrator& cal, const Isometry3& gt) {
 
 }  // namespace
 
-// The first 50 frames: the car stops at about frame 50 (a stopped car makes no keyframes, but
-// the stretch after it adds nothing either). Targets of issue 4 = the paper's final results.
+// The whole sequence (77 frames), as issue 4 states its figure; the car stops at about frame 50.
+// Targets of issue 4 = the paper's final results. (Until the fourth session this ran on the first
+// 50 frames, because roll grew after the stop; that cause was fixed in the camera ground planes.)
 TEST(CalibratorKitti, GpInitHeightRollPitch) {
   GALIBR_REQUIRE_SHARED(kDrive);
   CalibrationResult r;
-  const auto cal = run_kitti(50, &r);
+  const auto cal = run_kitti(std::numeric_limits<std::size_t>::max(), &r);
   const Isometry3 gt = kitti_truth();
   if (verbose()) print_keyframes(*cal, gt);
   ASSERT_TRUE(r.has_init) << r.reason;
