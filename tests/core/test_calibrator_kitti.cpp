@@ -11,7 +11,6 @@
 
 #include <gtest/gtest.h>
 
-
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
