@@ -3,7 +3,8 @@
 #   tools/dev.sh deps    install the Debian packages the project needs (apt-get; skipped when present)
 #   tools/dev.sh build   deps + configure + build (RelWithDebInfo) into ${BUILD_DIR:-build}
 #   tools/dev.sh test    build + run every test with ctest
-#   tools/dev.sh demo    build + simulate a quadruped sequence + calibrate it + compare with the truth
+#   tools/dev.sh demo    build + simulate a sequence (DEMO_PRESET, default rover_yard: the quadruped's
+#                        sensors on a wheeled robot) + calibrate it + compare with the truth
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
@@ -45,8 +46,9 @@ demo() {
   local out="${DEMO_DIR:-$BUILD_DIR/demo}"
   local bin="$BUILD_DIR/bin"
   rm -rf "$out"
-  echo "== simulating a quadruped in a forest (seed 1) into $out/sim"
-  "$bin/galibr" sim --preset quadruped_forest --seed 1 --out "$out/sim"
+  local preset="${DEMO_PRESET:-rover_yard}"
+  echo "== simulating $preset (seed 1) into $out/sim"
+  "$bin/galibr" sim --preset "$preset" --seed 1 --out "$out/sim"
   echo "== calibrating (the calibrator never reads truth.yaml)"
   "$bin/galibr" calibrate "$out/sim/kitti" -o "$out/result.yaml" --overlay "$out/overlay.png" || true
   echo "== result against the simulator's truth"
