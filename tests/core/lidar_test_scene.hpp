@@ -101,6 +101,15 @@ struct SpinningLidar {
 
 using PoseFn = std::function<Isometry3(double)>;
 
+// Constant velocity, no rotation: the sensor at `start + velocity * t`.
+inline PoseFn straight_line(const Vec3& start, const Vec3& velocity) {
+  return [start, velocity](double t) {
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = start + velocity * t;
+    return T;
+  };
+}
+
 // One sweep starting at t0 (s). Points are in the LiDAR frame at their own measurement time.
 // Column c points at azimuth pi - 2 pi c / columns (clockwise from behind, like a Velodyne).
 inline LidarScan simulate_scan(const Scene& scene, const SpinningLidar& s, const PoseFn& pose, double t0,

@@ -90,7 +90,7 @@ TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
 // meet the yard's walls and corners far away, where one scan line's points bend over a crease and
 // their PCA plane is the line's cone, not the surface. Such planes moved with the sensor and drifted
 // the pitch by 1.1 deg over 3.1 m (0.35 deg/m); with plane_min_line_span the supports must span two
-// scan lines (off by default, see OdometryConfig).
+// scan lines (on by default since the fourth session, see OdometryConfig).
 TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
   const test::Scene scene = test::make_yard_scene(5);
   test::SpinningLidar lidar;
@@ -152,11 +152,7 @@ TEST(LidarOdometry, CorridorIsReportedDegenerateAlongItsAxis) {
   lidar.rings = 32;
   lidar.min_elevation_deg = -30;
   lidar.max_elevation_deg = 30;
-  const test::PoseFn pose = [&](double t) {
-    Isometry3 T = Isometry3::Identity();
-    T.translation() = Vec3(1.0 * t, 0.2, 1.2);
-    return T;
-  };
+  const test::PoseFn pose = test::straight_line(Vec3(0, 0.2, 1.2), Vec3(1.0, 0, 0));
   const OdoRun run = run_synthetic(corridor, lidar, pose, 15, {});
   int flagged = 0, along_x = 0;
   for (std::size_t k = 2; k < run.results.size(); ++k) {
@@ -186,11 +182,7 @@ TEST(LidarOdometry, GroundOnlyIsWeakInYawAndAlongTheGround) {
   lidar.rings = 32;
   lidar.min_elevation_deg = -30;
   lidar.max_elevation_deg = 0;
-  const test::PoseFn pose = [&](double t) {
-    Isometry3 T = Isometry3::Identity();
-    T.translation() = Vec3(1.0 * t, 0.0, 1.0);
-    return T;
-  };
+  const test::PoseFn pose = test::straight_line(Vec3(0, 0, 1.0), Vec3(1.0, 0, 0));
   const OdoRun run = run_synthetic(flat, lidar, pose, 8, {});
   for (std::size_t k = 2; k < run.results.size(); ++k) {
     const auto& r = run.results[k];
@@ -210,11 +202,7 @@ TEST(LidarOdometry, GroundOnlyIsWeakInYawAndAlongTheGround) {
 TEST(LidarOdometry, EmptyScanKeepsPrediction) {
   const test::Scene scene = test::make_yard_scene();
   test::SpinningLidar lidar;
-  const test::PoseFn pose = [&](double t) {
-    Isometry3 T = Isometry3::Identity();
-    T.translation() = Vec3(1.0 * t, 0, 1.5);
-    return T;
-  };
+  const test::PoseFn pose = test::straight_line(Vec3(0, 0, 1.5), Vec3(1.0, 0, 0));
   lidar::IeskfOdometry odo;
   for (int k = 0; k < 5; ++k) odo.process(test::simulate_scan(scene, lidar, pose, 0.1 * k, k));
   LidarScan empty;
