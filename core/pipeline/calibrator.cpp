@@ -120,6 +120,9 @@ struct Calibrator::Impl {
     ready.clear();
     window_images.clear();
     refine_candidates.clear();
+    // cv::Mat's move constructor is not noexcept, so a growing vector would copy every candidate's
+    // point clouds: hold the capacity the thinning below needs from the start.
+    refine_candidates.reserve(static_cast<std::size_t>(std::max(cfg.pipeline.max_refine_keyframes, 0)) + 1);
     refine_stride = 1;
     state = CalibratorState::kIdle;
     prog = {};
@@ -254,6 +257,7 @@ struct Calibrator::Impl {
         refine_candidates.push_back(std::move(c));
         if (static_cast<int>(refine_candidates.size()) > cfg.pipeline.max_refine_keyframes) {
           std::vector<RefineCandidate> kept;
+          kept.reserve(refine_candidates.capacity());
           for (std::size_t i = 0; i < refine_candidates.size(); i += 2) kept.push_back(std::move(refine_candidates[i]));
           refine_candidates.swap(kept);
           refine_stride *= 2;
