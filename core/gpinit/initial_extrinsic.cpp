@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 namespace galibr::gpinit {
@@ -32,20 +33,69 @@ Vec3 robust_mean_direction(const std::vector<Vec3>& dirs) {
 
 double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
-// Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame).
-bool local_plane(const GpKeyframe& kf, const std::vector<Vec3>& cam_pts_l, double radius, int min_pts,
-                 Vec3* n, double* d) {
-  if (kf.lidar_ground.empty() || cam_pts_l.empty()) return false;
-  const Vec3 up = kf.n_l;
-  std::vector<const Vec3*> sel;
-  const double r2 = radius * radius;
-  for (const auto& q : kf.lidar_ground) {
-    for (const auto& x : cam_pts_l) {
-      Vec3 dv = q - x;
-      dv -= dv.dot(up) * up;
-      if (dv.squaredNorm() < r2) { sel.push_back(&q); break; }
-    }
+// A keyframe's LiDAR ground points binned on a grid in the ground's own 2-D coordinates (axes
+// orthogonal to the scan's ground normal), cells a little larger than the local radius. Built once
+// per solve: the local plane is then found from each camera point's 3 x 3 neighbouring cells
+// instead of every LiDAR point against every camera point, on every pass, for every keyframe.
+struct GroundIndex {
+  Vec3 up = Vec3::UnitZ(), e1 = Vec3::UnitX(), e2 = Vec3::UnitY();
+  double cell = 1;
+  struct Entry {
+    std::int64_t i, j;
+    int point;  // index into the keyframe's lidar_ground
+  };
+  std::vector<Entry> entries;  // sorted by cell
+  bool built = false;
+
+  static bool before(const Entry& a, const Entry& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; }
+  void cell_of(const Vec3& v, std::int64_t* i, std::int64_t* j) const {
+    *i = static_cast<std::int64_t>(std::floor(v.dot(e1) / cell));
+    *j = static_cast<std::int64_t>(std::floor(v.dot(e2) / cell));
   }
+  void build(const GpKeyframe& kf, double radius) {
+    up = kf.n_l;
+    e1 = up.unitOrthogonal();
+    e2 = up.cross(e1);
+    cell = 1.01 * radius;  // > radius: a neighbour within radius is at most one cell away
+    entries.clear();
+    entries.reserve(kf.lidar_ground.size());
+    for (std::size_t k = 0; k < kf.lidar_ground.size(); ++k) {
+      Entry e{0, 0, static_cast<int>(k)};
+      cell_of(kf.lidar_ground[k], &e.i, &e.j);
+      entries.push_back(e);
+    }
+    std::stable_sort(entries.begin(), entries.end(), before);
+    built = true;
+  }
+};
+
+// Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): the LiDAR
+// ground points within `radius` of a camera ground point, measured along the ground.
+bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec3>& cam_pts_l, double radius,
+                 int min_pts, Vec3* n, double* d) {
+  if (kf.lidar_ground.empty() || cam_pts_l.empty() || !(radius > 0)) return false;
+  if (!index.built) index.build(kf, radius);
+  const Vec3 up = index.up;
+  const double r2 = radius * radius;
+  std::vector<char> near(kf.lidar_ground.size(), 0);
+  for (const auto& x : cam_pts_l) {
+    std::int64_t xi, xj;
+    index.cell_of(x, &xi, &xj);
+    for (std::int64_t di = -1; di <= 1; ++di)
+      for (std::int64_t dj = -1; dj <= 1; ++dj) {
+        const GroundIndex::Entry key{xi + di, xj + dj, -1};
+        const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
+        for (auto it = range.first; it != range.second; ++it) {
+          if (near[it->point]) continue;
+          Vec3 dv = kf.lidar_ground[it->point] - x;
+          dv -= dv.dot(up) * up;
+          if (dv.squaredNorm() < r2) near[it->point] = 1;
+        }
+      }
+  }
+  std::vector<const Vec3*> sel;
+  for (std::size_t k = 0; k < near.size(); ++k)
+    if (near[k]) sel.push_back(&kf.lidar_ground[k]);
   if (static_cast<int>(sel.size()) < min_pts) return false;
   Vec3 mean = Vec3::Zero();
   for (auto* q : sel) mean += *q;
@@ -175,6 +225,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   std::vector<Vec3> n_loc(n);
   std::vector<double> d_loc(n);
   for (int k = 0; k < n; ++k) { n_loc[k] = kfs[k].n_l; d_loc[k] = kfs[k].d_l; }
+  std::vector<GroundIndex> ground_index(n);  // built on first use
   for (int iter = 0; iter < cfg.iterations; ++iter) {
     if (iter > 0 && cfg.local_normals) {
       const Mat3 R_l_c = R.transpose();
@@ -185,7 +236,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
         std::vector<Vec3> pl;
         pl.reserve(kfs[k].camera_ground.size());
         for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
-        local_plane(kfs[k], pl, cfg.local_radius_m, cfg.min_local_points, &n_loc[k], &d_loc[k]);
+        local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &n_loc[k], &d_loc[k]);
       }
     }
     // --- rotation ---
@@ -282,7 +333,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       mean_c /= kfs[k].camera_ground.size();
       Vec3 nl = kfs[k].n_l;
       double dl = kfs[k].d_l;
-      local_plane(kfs[k], pl, cfg.local_radius_m, cfg.min_local_points, &nl, &dl);
+      local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &nl, &dl);
       Row r;
       r.a.head<3>() = nl;
       r.a(3) = nl.dot(R_l_c * mean_c);
