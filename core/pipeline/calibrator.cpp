@@ -99,6 +99,7 @@ struct Calibrator::Impl {
   CalibratorState state = CalibratorState::kIdle;
   CalibratorProgress prog;
   CalibrationResult result;
+  int ready_total = 0;  // keyframes ever made ready (ready holds the newest max_gp_keyframes of them)
   int ready_at_last_run = 0;
   std::int64_t stamp_at_last_run = 0;  // newest ready keyframe when GP-init last ran (0 = never)
   int scale_segments = 0;
@@ -128,6 +129,7 @@ struct Calibrator::Impl {
     prog = {};
     prog.phase = "idle";
     result = {};
+    ready_total = 0;
     ready_at_last_run = 0;
     stamp_at_last_run = 0;
     scale_segments = 0;
@@ -267,6 +269,9 @@ struct Calibrator::Impl {
       r.kf = std::move(kf);
       pending.pop_front();
       ready.push_back(std::move(r));
+      ++ready_total;
+      if (static_cast<int>(ready.size()) > std::max(cfg.pipeline.max_gp_keyframes, cfg.pipeline.min_keyframes))
+        ready.erase(ready.begin());
       if (!final_pass && on_keyframe_ready()) break;  // concluded online
     }
     // Heavy per-scan vectors are only needed around keyframes not yet ready.
@@ -421,7 +426,7 @@ struct Calibrator::Impl {
   }
 
   void run_gpinit() {
-    ready_at_last_run = static_cast<int>(ready.size());
+    ready_at_last_run = ready_total;
     stamp_at_last_run = ready.empty() ? 0 : ready.back().kf.stamp_ns;
     gp_keyframes = build_gp_keyframes();
     const auto& kfs = gp_keyframes;
@@ -580,7 +585,7 @@ struct Calibrator::Impl {
     if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
       state = CalibratorState::kWaitingForAlignment;
     const bool rerun_due =
-        n - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
+        ready_total - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
         (stamp_at_last_run == 0 ||
          static_cast<double>(ready.back().kf.stamp_ns - stamp_at_last_run) >= cfg.pipeline.rerun_every_s * 1e9);
     if (n >= cfg.pipeline.min_keyframes && rerun_due && state == CalibratorState::kWaitingForAlignment) {

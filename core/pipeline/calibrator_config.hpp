@@ -31,6 +31,10 @@ struct CalibratorPipelineConfig {
   double pure_rotation_rad = 0.17;   // turned at least this much without travelling = pure rotation
   int lidar_ground_points = 3000;    // LiDAR ground points kept per scan (subsample)
   int max_lidar_samples = 4000;      // LiDAR history kept (per-scan samples)
+  // GP-init history kept (keyframes with both sensors; the oldest are dropped beyond this), so that
+  // memory and each GP-init run's cost stay bounded on a robot that drives for hours without the
+  // ground windows holding. ~80 kB each (LiDAR ground points + camera points): 600 = ~50 MB.
+  int max_gp_keyframes = 600;
   // Refinement keyframes (images + accumulated non-ground LiDAR) handed to core/refine.
   int max_refine_keyframes = 16;
   double refine_accumulate_s = 0.3;  // accumulate non-ground scans within ± this of the image

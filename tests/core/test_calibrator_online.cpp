@@ -125,3 +125,33 @@ TEST(CalibratorOnline, SameDecisionsWhateverTheArrivalOrderAndStepCadence) {
   std::printf("[ figure ] offline and daemon-like feeding concluded alike: %s (%s), %d keyframes\n",
               to_string(a.status), a.reason.c_str(), a.camera_frames_used);
 }
+
+// On a robot that drives for hours without the ground windows holding, the GP-init history must not
+// grow without bound (memory, and every GP-init run's cost): only the newest max_gp_keyframes are
+// kept, and GP-init keeps re-running on them.
+TEST(CalibratorOnline, GpInitHistoryIsBoundedAndStillReruns) {
+  const auto K = vga();
+  const std::vector<Input> in = record_drive(K, 7.0);
+  CalibratorConfig unbounded_cfg;
+  Calibrator unbounded(unbounded_cfg, K);
+  feed(unbounded, in, 0.0, 1);
+  const int made = unbounded.progress().keyframes;
+  CalibratorConfig cfg;
+  cfg.pipeline.max_gp_keyframes = cfg.pipeline.min_keyframes + 3;
+  ASSERT_GT(made, cfg.pipeline.max_gp_keyframes + cfg.pipeline.rerun_every_keyframes)
+      << "the drive must make more keyframes than the bound for this test to mean anything";
+  Calibrator bounded(cfg, K);
+  int most_held = 0;
+  for (const Input& x : in) {
+    if (x.lidar) bounded.add_lidar_sample(x.sample);
+    else bounded.add_frame(x.frame);
+    bounded.step();
+    most_held = std::max(most_held, bounded.progress().keyframes);
+  }
+  std::printf("[ figure ] %d keyframes made, at most %d held (bound %d)\n", made, most_held,
+              cfg.pipeline.max_gp_keyframes);
+  EXPECT_EQ(most_held, cfg.pipeline.max_gp_keyframes);
+  // GP-init ran on the newest keyframes after the bound was reached: it used exactly the held ones.
+  EXPECT_EQ(bounded.result().camera_frames_used, cfg.pipeline.max_gp_keyframes) << bounded.result().reason;
+  EXPECT_TRUE(bounded.result().has_init) << bounded.result().reason;
+}
