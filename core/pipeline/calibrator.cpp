@@ -438,9 +438,12 @@ struct Calibrator::Impl {
     result.quality["camera_planes"] = planes;
     result.quality["sfm_segments"] = sfm->segment() + 1;
     result.quality["sfm_collapses"] = collapses;
-    result.quality["lidar_travel_m"] = lidar_travel;
+    // Travel up to the newest keyframe GP-init uses, not of every sample received so far: the same
+    // decision in the daemon (LiDAR ahead or behind) as offline.
+    const double travel = ready.empty() ? lidar_travel : travel_at(ready.back().kf.stamp_ns);
+    result.quality["lidar_travel_m"] = travel;
     result.quality["lidar_rotation_deg"] = geometry::rad2deg(lidar_rotation);
-    if (lidar_travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
+    if (travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
       have_gp = false;
       explain_failure(ReasonCode::kNotEnoughData,
                       "only " + std::to_string(kfs.size()) + " scaled camera keyframes (need " +
