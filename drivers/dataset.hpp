@@ -47,6 +47,9 @@ class Sequence {
   // Scans, in time order. lidar() fills per-point time_s (KITTI: derived from the azimuth).
   virtual std::int64_t lidar_stamp_ns(std::size_t i) const = 0;
   virtual LidarScan lidar(std::size_t i) = 0;
+  // The same into `scan`, reusing its memory where the reader can (a loop over a whole sequence
+  // through one LidarScan then allocates nothing per scan); by default a copy of lidar(i).
+  virtual void read_lidar(std::size_t i, LidarScan& scan) { scan = lidar(i); }
   // Camera frames, in time order, on the LiDAR clock. Images are 8-bit gray or BGR.
   virtual std::int64_t frame_stamp_ns(std::size_t i) const = 0;
   virtual CameraFrame frame(std::size_t i) = 0;

@@ -29,6 +29,21 @@ std::string read_text_file(const std::filesystem::path& path) {
   return ss.str();
 }
 
+void read_file_into(const std::filesystem::path& path, std::vector<std::uint8_t>& buffer) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(path.string(), "cannot open for reading (" + std::string(std::strerror(errno)) + ")");
+  const std::streamoff size = in.tellg();
+  if (size >= 0) {
+    buffer.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    if (size == 0 || (in.read(reinterpret_cast<char*>(buffer.data()), size) && in.gcount() == size &&
+                      in.peek() == std::char_traits<char>::eof()))
+      return;
+  }
+  const std::string s = read_text_file(path);  // not a regular file of known size: as a stream
+  buffer.assign(s.begin(), s.end());
+}
+
 std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path) {
   const std::string s = read_text_file(path);
   return std::vector<std::uint8_t>(s.begin(), s.end());

@@ -31,9 +31,13 @@ class KittiSequence final : public Sequence {
   std::int64_t lidar_stamp_ns(std::size_t i) const override { return scan_stamps_.at(i); }
   std::int64_t frame_stamp_ns(std::size_t i) const override { return frame_stamps_.at(i); }
   LidarScan lidar(std::size_t i) override {
-    LidarScan scan = read_kitti_velodyne(scans_.at(i), scan_stamps_.at(i), period_s_);
-    scan.frame_id = static_cast<std::uint32_t>(i);
+    LidarScan scan;
+    read_lidar(i, scan);
     return scan;
+  }
+  void read_lidar(std::size_t i, LidarScan& scan) override {
+    read_kitti_velodyne(scans_.at(i), scan_stamps_.at(i), period_s_, scan);
+    scan.frame_id = static_cast<std::uint32_t>(i);
   }
   CameraFrame frame(std::size_t i) override {
     CameraFrame f;

@@ -24,13 +24,22 @@ float kitti_point_time(float x, float y, double period_s) {
 
 LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns,
                               double period_s) {
-  const std::string bytes = read_text_file(path);  // the raw bytes, without a second copy
+  LidarScan scan;
+  read_kitti_velodyne(path, stamp_ns, period_s, scan);
+  return scan;
+}
+
+void read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns, double period_s,
+                         LidarScan& scan) {
+  thread_local std::vector<std::uint8_t> bytes;  // reused: no new pages per scan
+  read_file_into(path, bytes);
   if (bytes.size() % 16 != 0)
     throw InputError(path.string(), "size " + std::to_string(bytes.size()) +
                                         " bytes is not a multiple of 16 (expected float32 x, y, z, "
                                         "reflectance per point)");
   const std::size_t n = bytes.size() / 16;
-  LidarScan scan;
+  scan.frame_id = 0;
+  scan.missing_packets = 0;
   scan.stamp_ns = stamp_ns;
   scan.rings = kHdl64Rings;
   scan.columns = kHdl64Columns;
@@ -66,7 +75,6 @@ LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t st
     p.column = static_cast<std::uint16_t>(
         std::min<double>(kHdl64Columns - 1, std::floor(frac * kHdl64Columns)));
   }
-  return scan;
 }
 
 }  // namespace galibr::drivers

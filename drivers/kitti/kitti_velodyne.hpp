@@ -23,6 +23,9 @@ constexpr int kHdl64Columns = 2048;
 // `stamp_ns` is the scan start (see above), `period_s` the rotation period used for time_s.
 LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns,
                               double period_s);
+// The same into `scan`, reusing its point memory (and a per-thread file buffer).
+void read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns, double period_s,
+                         LidarScan& scan);
 
 // The time convention above, for one point.
 float kitti_point_time(float x, float y, double period_s);

@@ -1,11 +1,12 @@
 // Reading the shared KITTI raw drive as `galibr calibrate` does: one velodyne .bin (file read,
 // per-point ring/time/column) and one image_02 PNG decode per iteration, cycling through the
-// drive's files. Skipped (state.SkipWithError) when the shared data is absent.
+// drive's files; the image decode also through OpenCV for the ratio. Skipped (state.SkipWithError) when the shared data is absent.
 #include "drivers/io/image_file.hpp"
 #include "drivers/kitti/kitti_sequence.hpp"
 #include "drivers/kitti/kitti_velodyne.hpp"
 
 #include <benchmark/benchmark.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <vector>
@@ -22,8 +23,9 @@ void BM_ReadKittiVelodyne(benchmark::State& state) {
     return;
   }
   std::size_t i = 0, points = 0;
+  galibr::LidarScan scan;  // reused, as `galibr calibrate` does
   for (auto _ : state) {
-    const auto scan = galibr::drivers::read_kitti_velodyne(files[i++ % files.size()], 0, 0.1);
+    galibr::drivers::read_kitti_velodyne(files[i++ % files.size()], 0, 0.1, scan);
     points += scan.points.size();
     benchmark::DoNotOptimize(scan.points.data());
   }
@@ -44,6 +46,21 @@ void BM_ReadKittiImage(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReadKittiImage)->Unit(benchmark::kMillisecond);
+
+// The same files through OpenCV's PNG decoder (libpng + zlib), for the ratio to ours.
+void BM_ReadKittiImageOpenCv(benchmark::State& state) {
+  const auto files = galibr::drivers::list_files(kDrive / "image_02" / "data", {".png"});
+  if (files.empty()) {
+    state.SkipWithError("shared KITTI drive not found");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const cv::Mat img = cv::imread(files[i++ % files.size()].string(), cv::IMREAD_UNCHANGED);
+    benchmark::DoNotOptimize(img.data);
+  }
+}
+BENCHMARK(BM_ReadKittiImageOpenCv)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

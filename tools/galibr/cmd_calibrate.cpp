@@ -81,11 +81,12 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
                galibr::drivers::to_string(seq->info().kind), ns, nf,
                seq->info().nominal_timestamps ? " (nominal timestamps)" : "");
   int items = 0;
+  galibr::LidarScan scan;  // one scan's memory, reused for every scan
   while (si < ns || fi < nf) {
     const bool take_scan = si < ns && (fi >= nf || seq->lidar_stamp_ns(si) <= seq->frame_stamp_ns(fi));
     if (take_scan) {
       if (fi >= nf && seq->lidar_stamp_ns(si) > last_frame_stamp + 1'000'000'000LL) break;
-      const galibr::LidarScan scan = seq->lidar(si++);
+      seq->read_lidar(si++, scan);
       const auto t0 = Clock::now();
       const double c0 = cpu();
       cal.add_scan(scan);
