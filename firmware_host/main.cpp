@@ -11,6 +11,7 @@
 #include "firmware_host/source_factory.hpp"
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include <sys/resource.h>
 
@@ -58,6 +59,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"calibrator", "scripted", "idle"}));
   CLI11_PARSE(app, argc, argv);
   install_signal_handlers();
+  // No OpenCV worker pool: galibrd's threads are its stages, each with its own priority and CPU;
+  // cv::parallel_for_ would otherwise start unmanaged workers (seen: one from the camera thread, with
+  // its name and priority) that compete with the stages and allocate on first use.
+  cv::setNumThreads(0);
 
   firmware::DaemonConfig config;
   try {

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -125,9 +126,37 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   // 3. Replay at half speed: this test checks that the daemon reaches the offline result from the
   //    same data, on a shared CI machine; whether it keeps up at 1x is a figure, measured by
   //    tools/hil_realtime.sh on a quiet machine (README "Onboard runtime").
+  //    Meanwhile the daemon's threads are counted: one per stage (CAN, calibration, LiDAR, LiDAR front
+  //    end, camera) plus main, and no others (e.g. no OpenCV worker pool started by the calibration).
+  std::atomic<bool> replaying{true};
+  std::size_t most_threads = 0;
+  std::string thread_names;
+  std::thread sampler([&] {
+    const fs::path tasks = "/proc/" + std::to_string(daemon.pid) + "/task";
+    while (replaying.load()) {
+      std::error_code ec;
+      std::size_t n = 0;
+      std::string names;
+      for (const auto& t : fs::directory_iterator(tasks, ec)) {
+        ++n;
+        std::string comm = slurp(t.path() / "comm");
+        if (!comm.empty() && comm.back() == '\n') comm.pop_back();
+        names += (names.empty() ? "" : ", ") + comm;
+      }
+      if (n > most_threads) {
+        most_threads = n;
+        thread_names = names;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
   const int replay_rc = run({galibr.string(), "replay", rec.string(), "--to", "127.0.0.1:" + std::to_string(port),
                              "--rate", "0.5", "--quiet"},
                             tmp / "replay.txt", std::chrono::seconds(300));
+  replaying = false;
+  sampler.join();
+  std::printf("[ figure ] galibrd threads during the replay: at most %zu (%s)\n", most_threads, thread_names.c_str());
+  EXPECT_EQ(most_threads, 6u) << thread_names;
   EXPECT_EQ(replay_rc, 0) << slurp(tmp / "replay.txt");
   EXPECT_TRUE(contains(tmp / "replay.txt", "0 send errors")) << slurp(tmp / "replay.txt");
   std::printf("%s", slurp(tmp / "replay.txt").c_str());
