@@ -31,9 +31,15 @@ double stones(double x, double y, double cell, std::uint32_t seed, double fp) {
 Vec3 ground_albedo(const World& world, const Vec3& p, const Style& st, double fp) {
   const double lateral = st.road_half_width > 0 ? world.path_distance().at(p.x(), p.y()) : 1e9;
   if (lateral < st.road_half_width) {
-    // Asphalt: fine grain, low contrast; solid edge lines 0.3 m inside the road edge.
+    // Asphalt: fine grain, aggregate chips (a few cm, lighter and darker than the binder) and stains
+    // or repairs (tens of cm); solid edge lines 0.3 m inside the road edge. The chips and stains have
+    // sharp rims, as real asphalt does: without them the road had no corner a tracker could use
+    // (corner scores below its floor), unlike any real road (KITTI's asphalt tracks well), and camera
+    // GP-init took its ground points from facade feet 20 m away instead.
     const double grain = fbm2({0.4, 5, 0.6, 2.0}, p.x(), p.y(), 501u, fp);
-    Vec3 c = Vec3(0.22, 0.22, 0.23) * (1.0 + 0.22 * grain);
+    const double chips = stones(p.x(), p.y(), 0.05, 503u, fp);
+    const double stains = stones(p.x(), p.y(), 0.4, 509u, fp);
+    Vec3 c = Vec3(0.22, 0.22, 0.23) * (1.0 + 0.22 * grain + 0.3 * chips + 0.2 * stains);
     const double line = std::abs(lateral - (st.road_half_width - 0.35));
     if (line < 0.08) c = Vec3(0.85, 0.85, 0.8) * (1.0 + 0.05 * grain);
     return c;
