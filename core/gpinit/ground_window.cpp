@@ -2,6 +2,8 @@
 
 #include "core/geometry/se3.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -41,6 +43,8 @@ void GroundWindow::Sums::add(const Entry& e, double sign) {
   n += sign * e.n;
   v += sign * e.v;
   nn += sign * e.n * e.n.transpose();
+  nw += sign * e.nw;
+  nwnw += sign * e.nw * e.nw.transpose();
   vv += sign * e.v * e.v.transpose();
   d += sign * e.d;
   dd += sign * e.d * e.d;
@@ -50,7 +54,9 @@ void GroundWindow::Sums::add(const Entry& e, double sign) {
 
 GroundWindow::GroundWindow(const GroundWindowConfig& config) : config_(config) {
   if (config_.size < 2) throw std::invalid_argument("GroundWindowConfig: size must be >= 2");
+  if (config_.motion_history < 2) throw std::invalid_argument("GroundWindowConfig: motion_history must be >= 2");
   ring_.resize(static_cast<std::size_t>(config_.size));
+  history_.resize(static_cast<std::size_t>(config_.motion_history));
   reset();
 }
 
@@ -61,6 +67,8 @@ void GroundWindow::reset() {
   has_invalid_ = false;
   sums_ = Sums{};
   has_prev_ = false;
+  std::fill(history_.begin(), history_.end(), PastPose{});
+  hist_head_ = hist_count_ = 0;
   status_ = GroundWindowStatus{};
 }
 
@@ -77,9 +85,22 @@ const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
   e.d = s.offset;
   double vn = 0;
   WindowReason why = WindowReason::kNone;
-  const Vec3 dp = s.R_world_sensor.transpose() * (s.p_world_sensor - prev_p_);
-  const double step = dp.norm();
-  if (step > 0) e.v = dp / step;
+  e.nw = s.R_world_sensor * e.n;
+  const double step = (s.p_world_sensor - prev_p_).norm();
+  // Motion direction: the step since the previous sample, or the chord from the newest earlier
+  // sample at least motion_span_s old (the oldest kept when the history is shorter than the span).
+  Vec3 from = prev_p_;
+  if (config_.motion_span_s > 0 && hist_count_ > 0) {
+    const auto span_ns = static_cast<std::int64_t>(std::llround(config_.motion_span_s * 1e9));
+    const int cap = config_.motion_history;
+    for (int age = 1; age <= hist_count_; ++age) {
+      const PastPose& q = history_[static_cast<std::size_t>((hist_head_ - age + cap) % cap)];
+      from = q.p;
+      if (s.stamp_ns - q.stamp_ns >= span_ns) break;
+    }
+  }
+  const Vec3 dp = s.R_world_sensor.transpose() * (s.p_world_sensor - from);
+  if (dp.norm() > 0) e.v = dp.normalized();
   const Vec3 up = config_.up_axis.normalized();
   // No ground is the more basic reason (a scan without ground often also leaves the odometry weak).
   if (!s.has_ground || !s.normal.allFinite() || s.normal.norm() < 0.5) why = WindowReason::kNoGround;
@@ -95,6 +116,9 @@ const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
   e.reason = why;
   prev_p_ = s.p_world_sensor;
   has_prev_ = true;
+  history_[static_cast<std::size_t>(hist_head_)] = PastPose{s.stamp_ns, s.p_world_sensor};
+  hist_head_ = (hist_head_ + 1) % config_.motion_history;
+  hist_count_ = std::min(hist_count_ + 1, config_.motion_history);
 
   // Ring update with running sums.
   Entry& slot = ring_[static_cast<std::size_t>(head_)];
@@ -126,8 +150,9 @@ void GroundWindow::summarise() {
   st.t_end_ns = ring_[static_cast<std::size_t>((head_ + config_.size - 1) % config_.size)].stamp_ns;
   st.sum_vn = sums_.vn;
   // The newest invalid sample still in the window decides the reason (O(1): tracked on insertion).
+  // The window holds the sequence numbers [total_ - count_, total_ - 1].
   const WindowReason invalid =
-      (has_invalid_ && total_ - last_invalid_seq_ < static_cast<std::int64_t>(count_)) ? last_invalid_reason_
+      (has_invalid_ && total_ - last_invalid_seq_ <= static_cast<std::int64_t>(count_)) ? last_invalid_reason_
                                                                                        : WindowReason::kNone;
   const int m = sums_.valid;
   if (m > 0) {
@@ -148,6 +173,12 @@ void GroundWindow::summarise() {
     st.pitch_std = std::sqrt(std::max(0.0, xg.dot(Cn * xg)));
     st.roll_std = std::sqrt(std::max(0.0, yg.dot(Cn * yg)));
     st.heading_std = std::sqrt(std::max(0.0, yg.dot(Cv * yg)));
+    // Spread of the world-frame normals about their mean, along its two tangent axes.
+    const Vec3 mean_nw = sums_.nw / m;
+    const Mat3 Cw = sums_.nwnw / m - mean_nw * mean_nw.transpose();
+    Eigen::SelfAdjointEigenSolver<Mat3> es(0.5 * (Cw + Cw.transpose()));
+    // The smallest eigen-direction is (nearly) the mean normal itself; the other two are tangent.
+    st.plane_std = std::sqrt(std::max(0.0, es.eigenvalues()(2)));
   }
   st.holding = false;
   if (invalid != WindowReason::kNone) st.reason = invalid;
@@ -155,7 +186,8 @@ void GroundWindow::summarise() {
   else if (std::abs(sums_.vn) > config_.epsilon) st.reason = WindowReason::kMotionNotParallel;
   else if (st.height_std > config_.max_height_std ||
            std::max(st.roll_std, st.pitch_std) > geometry::deg2rad(config_.max_normal_std_deg) ||
-           st.heading_std > geometry::deg2rad(config_.max_heading_std_deg))
+           st.heading_std > geometry::deg2rad(config_.max_heading_std_deg) ||
+           (config_.max_plane_std_deg > 0 && st.plane_std > geometry::deg2rad(config_.max_plane_std_deg)))
     st.reason = WindowReason::kSpreadTooLarge;
   else {
     st.reason = WindowReason::kNone;

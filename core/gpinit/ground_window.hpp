@@ -5,9 +5,12 @@
 //
 // Each sample carries the sensor pose in its odometry frame and the ground plane n.x + d = 0 in the
 // sensor frame (n unit, towards the sensor, d = height). The window derives the motion direction
-// v = R^T (p_k - p_{k-1}) / |...| in the sensor frame and keeps the last N samples in a preallocated
-// ring with running sums, so every update is O(1) (sums are rebuilt from the ring once per N updates
-// against round-off, amortised O(1)). It HOLDS when all N samples are valid, |sum v.n| <= epsilon and
+// v = R^T (p_k - p_j) / |...| in the sensor frame, with j the previous sample or, with
+// motion_span_s > 0, the newest sample at least motion_span_s older (a chord over a gait cycle: a
+// legged robot's bob and sway tilt its per-scan step by up to ~25 deg off the ground, but cancel over
+// a cycle), and keeps the last N samples in a preallocated ring with running sums, so every update is
+// O(1) (sums are rebuilt from the ring once per N updates against round-off, amortised O(1); the
+// chord's start is searched in a fixed-size history). It HOLDS when all N samples are valid, |sum v.n| <= epsilon and
 // the spreads over the window (height, normal, heading) are within their gates — a bumped or changed
 // mount widens the spread and re-opens the window instead of being averaged in. When holding it gives
 // T_sensor_ground (ground frame: z = mean normal, x = mean motion direction projected on the plane,
@@ -41,8 +44,17 @@ struct GroundWindowConfig {
   double max_sample_angle_deg = 20.0;  // per-sample |angle between v and the plane| (gross outliers)
   double epsilon = 0.35;              // |sum over the window of v.n| (paper's epsilon; 10 x sin 2 deg)
   double max_height_std = 0.02;       // sensor units (m for LiDAR)
-  double max_normal_std_deg = 0.5;    // per tangent axis (roll / pitch)
+  double max_normal_std_deg = 0.5;    // per tangent axis (roll / pitch), sensor frame
   double max_heading_std_deg = 10.0;  // motion direction in the plane
+  // Motion direction per sample: 0 = the step since the previous sample; > 0 = the chord from the
+  // newest earlier sample at least this old (s). Standing still is judged on the step either way.
+  double motion_span_s = 0.0;
+  int motion_history = 64;  // samples kept for the chord (memory bound; beyond, the oldest kept is used)
+  // Plane consistency: spread of the normals brought into the odometry's world frame (R n), per
+  // tangent axis. Unlike the sensor-frame spread above it does not include the sensor's own attitude
+  // changes (a gait's roll/pitch), only disagreement between the planes and the odometry (uneven or
+  // changing ground, a bad plane). 0 = off.
+  double max_plane_std_deg = 0.0;
 };
 
 struct GroundSample {
@@ -68,6 +80,7 @@ struct GroundWindowStatus {
   int valid_samples = 0;   // of which valid
   std::int64_t t_begin_ns = 0, t_end_ns = 0;
   double sum_vn = 0;       // sum of v.n over the valid samples
+  double plane_std = 0;    // rad, spread of the world-frame normals (max over the tangent axes)
   // Window estimates (meaningful when valid_samples > 0; the answer only when holding).
   Isometry3 T_sensor_ground = Isometry3::Identity();
   double height = 0, roll = 0, pitch = 0, heading = 0;  // rad; roll/pitch/yaw of R_ground_sensor
@@ -83,7 +96,9 @@ class GroundWindow {
   void reset();
   const GroundWindowStatus& status() const { return status_; }
   const GroundWindowConfig& config() const { return config_; }
-  std::size_t memory_bytes() const { return ring_.capacity() * sizeof(Entry); }
+  std::size_t memory_bytes() const {
+    return ring_.capacity() * sizeof(Entry) + history_.capacity() * sizeof(PastPose);
+  }
 
  private:
   struct Entry {
@@ -92,11 +107,12 @@ class GroundWindow {
     std::int64_t stamp_ns = 0;
     Vec3 n = Vec3::Zero();
     Vec3 v = Vec3::Zero();
+    Vec3 nw = Vec3::Zero();  // normal in the world frame
     double d = 0;
   };
   struct Sums {
-    Vec3 n = Vec3::Zero(), v = Vec3::Zero();
-    Mat3 nn = Mat3::Zero(), vv = Mat3::Zero();
+    Vec3 n = Vec3::Zero(), v = Vec3::Zero(), nw = Vec3::Zero();
+    Mat3 nn = Mat3::Zero(), vv = Mat3::Zero(), nwnw = Mat3::Zero();
     double d = 0, dd = 0, vn = 0;
     int valid = 0;
     void add(const Entry& e, double sign);
@@ -116,6 +132,13 @@ class GroundWindow {
   Sums sums_;
   bool has_prev_ = false;
   Vec3 prev_p_ = Vec3::Zero();
+  struct PastPose {
+    std::int64_t stamp_ns = 0;
+    Vec3 p = Vec3::Zero();
+  };
+  std::vector<PastPose> history_;  // ring of the last motion_history positions
+  int hist_head_ = 0, hist_count_ = 0;  // the chord's start is searched back from the newest: at most
+                                         // motion_history steps (a bound, independent of the data)
   GroundWindowStatus status_;
 };
 

@@ -21,12 +21,26 @@
 
 namespace galibr::gpinit {
 
+// The LiDAR window's settings: GroundWindowConfig's defaults, with
+// - the motion direction over >= 0.5 s (a gait cycle at >= 2 Hz; a legged robot's per-scan step is
+//   tilted up to ~25 deg off the ground by its bob and pitch, measured on sim quadruped_forest truth),
+// - the plane consistency judged on world-frame normals (0.5 deg: uneven ground, bad planes or bad
+//   odometry rotation), and the sensor-frame attitude spread (which includes a gait's roll/pitch,
+//   +-2 deg on the simulated quadrupeds) allowed up to 3 deg, the camera side's attitude gate.
+inline GroundWindowConfig lidar_window_config() {
+  GroundWindowConfig c;
+  c.motion_span_s = 0.5;
+  c.max_plane_std_deg = 0.5;
+  c.max_normal_std_deg = 3.0;
+  return c;
+}
+
 struct LidarFrontendConfig {
   lidar::OdometryConfig odometry;
   lidar::TravelConfig travel;
   lidar::ClusterConfig clusters;
   lidar::GroundPlaneConfig plane;
-  GroundWindowConfig window;
+  GroundWindowConfig window = lidar_window_config();
   // Segment in a frame levelled by the last good plane (handles tilted mounts / slopes beyond
   // TRAVEL's th_normal relative to the LiDAR z). The first scan is levelled by a first pass.
   bool level_with_last_plane = true;

@@ -1,6 +1,7 @@
 // Ground window: holds on flat straight motion, stays open with the right reason otherwise.
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/ground_window.hpp"
+#include "core/gpinit/lidar_frontend.hpp"
 
 #include <gtest/gtest.h>
 
@@ -157,6 +158,82 @@ TEST(GroundWindow, BumpedMountIsNotAveraged) {
   }
   EXPECT_GE(open_after, w.config().size - 2);
   EXPECT_TRUE(reholds);
+}
+
+// A legged robot's gait at 0.8 m/s: 2 cm bob at 4 Hz, +-2 deg roll / pitch at 2 Hz, on flat ground.
+// Its per-sample step is tilted up to ~10 deg off the ground; over a 0.5 s chord the bob cancels.
+GroundSample gait_sample(const Rig& rig, double t, double ramp_deg = 0.0, double ground_tilt_deg = 0.0) {
+  const double ph = 2 * geometry::kPi * 2.0 * t + 0.3;
+  const double x = 0.8 * t;
+  GroundSample s;
+  s.stamp_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  const Mat3 R_gait = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.0));
+  s.R_world_sensor = R_gait * rig.R_body_sensor();
+  const double bob = 0.02 * std::sin(2 * ph);
+  s.p_world_sensor = Vec3(x, 0, rig.height + bob + x * std::tan(deg2rad(ramp_deg)));
+  s.has_ground = true;
+  // The plane seen: flat world ground, or (ground_tilt_deg) a ground rolled about the driving axis.
+  const Vec3 n_world = geometry::rpy_to_rotation(Vec3(deg2rad(ground_tilt_deg), 0, 0)) * Vec3::UnitZ();
+  s.normal = s.R_world_sensor.transpose() * n_world;
+  s.offset = rig.height + bob;
+  return s;
+}
+
+TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
+  Rig rig;
+  // One-step motion and the sensor-frame spread gate: a gait never holds.
+  GroundWindow per_step;
+  gpinit::GroundWindowStatus st;
+  int held = 0;
+  for (int k = 0; k < 60; ++k) held += per_step.add(gait_sample(rig, 0.1 * k)).holding;
+  EXPECT_EQ(held, 0);
+  // Motion over >= 0.5 s, plane consistency in the world frame: holds, and the answer is the mean
+  // attitude over the window (the gait's roll / pitch average out over its two cycles).
+  GroundWindow cycle(gpinit::lidar_window_config());
+  held = 0;
+  for (int k = 0; k < 60; ++k) {
+    st = cycle.add(gait_sample(rig, 0.1 * k));
+    held += st.holding;
+  }
+  EXPECT_GE(held, 40);
+  ASSERT_TRUE(st.holding) << gpinit::to_string(st.reason);
+  EXPECT_NEAR(st.height, rig.height, 0.002);
+  EXPECT_NEAR(st.roll, rig.roll, deg2rad(0.1));
+  EXPECT_NEAR(st.pitch, rig.pitch, deg2rad(0.1));
+  EXPECT_LT(st.plane_std, deg2rad(0.01));
+}
+
+TEST(GroundWindow, GaitOnARampOrOnChangingGroundStaysOpen) {
+  Rig rig;
+  // Climbing a 4 deg ramp while the plane seen stays flat: the summed motion check refuses it.
+  GroundWindow ramp(gpinit::lidar_window_config());
+  gpinit::GroundWindowStatus st;
+  int held = 0;
+  for (int k = 0; k < 60; ++k) {
+    st = ramp.add(gait_sample(rig, 0.1 * k, 4.0));
+    held += st.holding;
+  }
+  EXPECT_EQ(held, 0);
+  EXPECT_EQ(st.reason, WindowReason::kMotionNotParallel);
+  // The ground under the robot rolls from 0 to 3 deg and back (a side slope coming and going): while
+  // the window mixes the two grounds its world-frame normals disagree and it stays open.
+  GroundWindow bump(gpinit::lidar_window_config());
+  int open_on_bump = 0, bump_scans = 0;
+  for (int k = 0; k < 80; ++k) {
+    const double t = 0.1 * k;
+    const double tilt = (k >= 30 && k < 40) ? 3.0 : 0.0;
+    st = bump.add(gait_sample(rig, t, 0.0, tilt));
+    const bool mixed = (k >= 30 && k < 39) || (k >= 40 && k < 49);
+    if (mixed) {
+      ++bump_scans;
+      if (!st.holding) {
+        ++open_on_bump;
+        EXPECT_EQ(st.reason, WindowReason::kSpreadTooLarge) << k;
+      }
+    }
+  }
+  EXPECT_EQ(open_on_bump, bump_scans);
+  EXPECT_TRUE(st.holding) << gpinit::to_string(st.reason);  // holds again once the bump has left the window
 }
 
 TEST(GroundWindow, RunningSumsMatchADirectRecomputation) {
