@@ -99,6 +99,7 @@ struct Calibrator::Impl {
   CalibratorState state = CalibratorState::kIdle;
   CalibratorProgress prog;
   CalibrationResult result;
+  int ready_total = 0;  // keyframes ever made ready (ready holds the newest max_gp_keyframes of them)
   int ready_at_last_run = 0;
   std::int64_t stamp_at_last_run = 0;  // newest ready keyframe when GP-init last ran (0 = never)
   int scale_segments = 0;
@@ -120,11 +121,15 @@ struct Calibrator::Impl {
     ready.clear();
     window_images.clear();
     refine_candidates.clear();
+    // cv::Mat's move constructor is not noexcept, so a growing vector would copy every candidate's
+    // point clouds: hold the capacity the thinning below needs from the start.
+    refine_candidates.reserve(static_cast<std::size_t>(std::max(cfg.pipeline.max_refine_keyframes, 0)) + 1);
     refine_stride = 1;
     state = CalibratorState::kIdle;
     prog = {};
     prog.phase = "idle";
     result = {};
+    ready_total = 0;
     ready_at_last_run = 0;
     stamp_at_last_run = 0;
     scale_segments = 0;
@@ -254,6 +259,7 @@ struct Calibrator::Impl {
         refine_candidates.push_back(std::move(c));
         if (static_cast<int>(refine_candidates.size()) > cfg.pipeline.max_refine_keyframes) {
           std::vector<RefineCandidate> kept;
+          kept.reserve(refine_candidates.capacity());
           for (std::size_t i = 0; i < refine_candidates.size(); i += 2) kept.push_back(std::move(refine_candidates[i]));
           refine_candidates.swap(kept);
           refine_stride *= 2;
@@ -263,6 +269,9 @@ struct Calibrator::Impl {
       r.kf = std::move(kf);
       pending.pop_front();
       ready.push_back(std::move(r));
+      ++ready_total;
+      if (static_cast<int>(ready.size()) > std::max(cfg.pipeline.max_gp_keyframes, cfg.pipeline.min_keyframes))
+        ready.erase(ready.begin());
       if (!final_pass && on_keyframe_ready()) break;  // concluded online
     }
     // Heavy per-scan vectors are only needed around keyframes not yet ready.
@@ -417,7 +426,7 @@ struct Calibrator::Impl {
   }
 
   void run_gpinit() {
-    ready_at_last_run = static_cast<int>(ready.size());
+    ready_at_last_run = ready_total;
     stamp_at_last_run = ready.empty() ? 0 : ready.back().kf.stamp_ns;
     gp_keyframes = build_gp_keyframes();
     const auto& kfs = gp_keyframes;
@@ -429,9 +438,12 @@ struct Calibrator::Impl {
     result.quality["camera_planes"] = planes;
     result.quality["sfm_segments"] = sfm->segment() + 1;
     result.quality["sfm_collapses"] = collapses;
-    result.quality["lidar_travel_m"] = lidar_travel;
+    // Travel up to the newest keyframe GP-init uses, not of every sample received so far: the same
+    // decision in the daemon (LiDAR ahead or behind) as offline.
+    const double travel = ready.empty() ? lidar_travel : travel_at(ready.back().kf.stamp_ns);
+    result.quality["lidar_travel_m"] = travel;
     result.quality["lidar_rotation_deg"] = geometry::rad2deg(lidar_rotation);
-    if (lidar_travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
+    if (travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
       have_gp = false;
       explain_failure(ReasonCode::kNotEnoughData,
                       "only " + std::to_string(kfs.size()) + " scaled camera keyframes (need " +
@@ -576,7 +588,7 @@ struct Calibrator::Impl {
     if (n >= cfg.pipeline.min_keyframes && state != CalibratorState::kRefining)
       state = CalibratorState::kWaitingForAlignment;
     const bool rerun_due =
-        n - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
+        ready_total - ready_at_last_run >= cfg.pipeline.rerun_every_keyframes &&
         (stamp_at_last_run == 0 ||
          static_cast<double>(ready.back().kf.stamp_ns - stamp_at_last_run) >= cfg.pipeline.rerun_every_s * 1e9);
     if (n >= cfg.pipeline.min_keyframes && rerun_due && state == CalibratorState::kWaitingForAlignment) {
