@@ -21,17 +21,15 @@
 
 namespace galibr::gpinit {
 
-// The LiDAR window's settings: GroundWindowConfig's defaults, with
-// - the motion direction over >= 0.5 s (a gait cycle at >= 2 Hz; a legged robot's per-scan step is
-//   tilted up to ~25 deg off the ground by its bob and pitch, measured on sim quadruped_forest truth),
-// - the plane consistency judged on world-frame normals (0.5 deg: uneven ground, bad planes or bad
-//   odometry rotation), and the sensor-frame attitude spread (which includes a gait's roll/pitch,
-//   +-2 deg on the simulated quadrupeds) allowed up to 3 deg, the camera side's attitude gate.
+// The LiDAR window's settings: GroundWindowConfig's defaults, with the motion direction over
+// >= 0.5 s (a gait cycle at >= 2 Hz; a legged robot's per-scan step is tilted up to ~25 deg off the
+// ground by its bob and pitch: 0.40 = sin 24 deg on sim quadruped_forest 1's true poses, 0.016 over a
+// 5-scan chord). The world-frame plane consistency gate (max_plane_std_deg) stays off: on rolling
+// roads the ground normal turns in the world frame while the car follows it (sim car_rural: holding
+// scans 47-51 -> 31-43 of 60 with it at 0.5 deg), and the sensor-frame gate already bounds it there.
 inline GroundWindowConfig lidar_window_config() {
   GroundWindowConfig c;
   c.motion_span_s = 0.5;
-  c.max_plane_std_deg = 0.5;
-  c.max_normal_std_deg = 3.0;
   return c;
 }
 

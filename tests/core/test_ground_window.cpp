@@ -179,6 +179,15 @@ GroundSample gait_sample(const Rig& rig, double t, double ramp_deg = 0.0, double
   return s;
 }
 
+// A window for a legged robot: motion over a gait cycle, the plane consistency judged on world-frame
+// normals and the sensor-frame attitude spread (the gait's own +-2 deg) allowed up to 3 deg.
+gpinit::GroundWindowConfig gait_window_config() {
+  gpinit::GroundWindowConfig c = gpinit::lidar_window_config();
+  c.max_plane_std_deg = 0.5;
+  c.max_normal_std_deg = 3.0;
+  return c;
+}
+
 TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
   Rig rig;
   // One-step motion and the sensor-frame spread gate: a gait never holds.
@@ -187,9 +196,21 @@ TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
   int held = 0;
   for (int k = 0; k < 60; ++k) held += per_step.add(gait_sample(rig, 0.1 * k)).holding;
   EXPECT_EQ(held, 0);
+  // The LiDAR front end's window (motion over 0.5 s, sensor-frame spread gate 0.5 deg): the motion
+  // check passes, the gait's attitude spread keeps it open.
+  GroundWindow lidar_default(gpinit::lidar_window_config());
+  held = 0;
+  int spread = 0;
+  for (int k = 0; k < 60; ++k) {
+    st = lidar_default.add(gait_sample(rig, 0.1 * k));
+    held += st.holding;
+    spread += st.reason == WindowReason::kSpreadTooLarge;
+  }
+  EXPECT_EQ(held, 0);
+  EXPECT_GE(spread, 40);
   // Motion over >= 0.5 s, plane consistency in the world frame: holds, and the answer is the mean
   // attitude over the window (the gait's roll / pitch average out over its two cycles).
-  GroundWindow cycle(gpinit::lidar_window_config());
+  GroundWindow cycle(gait_window_config());
   held = 0;
   for (int k = 0; k < 60; ++k) {
     st = cycle.add(gait_sample(rig, 0.1 * k));
@@ -206,7 +227,7 @@ TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
 TEST(GroundWindow, GaitOnARampOrOnChangingGroundStaysOpen) {
   Rig rig;
   // Climbing a 4 deg ramp while the plane seen stays flat: the summed motion check refuses it.
-  GroundWindow ramp(gpinit::lidar_window_config());
+  GroundWindow ramp(gait_window_config());
   gpinit::GroundWindowStatus st;
   int held = 0;
   for (int k = 0; k < 60; ++k) {
@@ -217,7 +238,7 @@ TEST(GroundWindow, GaitOnARampOrOnChangingGroundStaysOpen) {
   EXPECT_EQ(st.reason, WindowReason::kMotionNotParallel);
   // The ground under the robot rolls from 0 to 3 deg and back (a side slope coming and going): while
   // the window mixes the two grounds its world-frame normals disagree and it stays open.
-  GroundWindow bump(gpinit::lidar_window_config());
+  GroundWindow bump(gait_window_config());
   int open_on_bump = 0, bump_scans = 0;
   for (int k = 0; k < 80; ++k) {
     const double t = 0.1 * k;
