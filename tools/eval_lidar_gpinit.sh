@@ -2,7 +2,8 @@
 # LiDAR GP-init figures: KITTI (height above the road, endpoint vs KISS-ICP) and the simulator
 # (odometry drift, height / roll / pitch vs ground_truth on holding windows) for every preset and seed.
 # Usage: tools/eval_lidar_gpinit.sh [SEEDS (default 5)] [FRAMES (default 200)]
-#   BUILD_DIR (default build) must hold bin/galibr; OUT (default /tmp/galibr_eval_lidar) gets the data.
+#   BUILD_DIR (default build) must hold bin/galibr; OUT (default /tmp/galibr_eval_lidar) gets the data;
+#   PRESETS (default: all five) limits the presets.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
@@ -21,7 +22,7 @@ if [ -d "$KITTI" ]; then
   echo "   documented Velodyne height above the road: 1.73 m"
 fi
 
-for preset in quadruped_forest quadruped_rough car_rural car_urban; do
+for preset in ${PRESETS:-quadruped_forest quadruped_rough rover_yard car_rural car_urban}; do
   for seed in $(seq 1 "$SEEDS"); do
     d="$OUT/$preset-$seed"
     if [ ! -f "$d/truth.yaml" ]; then
