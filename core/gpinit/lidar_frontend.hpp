@@ -21,12 +21,24 @@
 
 namespace galibr::gpinit {
 
+// The LiDAR window's settings: GroundWindowConfig's defaults, with the motion direction over
+// >= 0.5 s (a gait cycle at >= 2 Hz; a legged robot's per-scan step is tilted up to ~25 deg off the
+// ground by its bob and pitch: 0.40 = sin 24 deg on sim quadruped_forest 1's true poses, 0.016 over a
+// 5-scan chord). The world-frame plane consistency gate (max_plane_std_deg) stays off: on rolling
+// roads the ground normal turns in the world frame while the car follows it (sim car_rural: holding
+// scans 47-51 -> 31-43 of 60 with it at 0.5 deg), and the sensor-frame gate already bounds it there.
+inline GroundWindowConfig lidar_window_config() {
+  GroundWindowConfig c;
+  c.motion_span_s = 0.5;
+  return c;
+}
+
 struct LidarFrontendConfig {
   lidar::OdometryConfig odometry;
   lidar::TravelConfig travel;
   lidar::ClusterConfig clusters;
   lidar::GroundPlaneConfig plane;
-  GroundWindowConfig window;
+  GroundWindowConfig window = lidar_window_config();
   // Segment in a frame levelled by the last good plane (handles tilted mounts / slopes beyond
   // TRAVEL's th_normal relative to the LiDAR z). The first scan is levelled by a first pass.
   bool level_with_last_plane = true;
