@@ -4,6 +4,8 @@
 # axis cm / deg, camera axes) and the VO scale error (keyframe path length vs the true camera path
 # over the same frames), split into its camera side (cam %: the scale rule fed with the true LiDAR
 # steps; jit %: SfM per-step scale spread) and its LiDAR side (lidar %: odometry path vs truth). Prints one row per run and the medians of |error| per preset and overall.
+# The same errors in the LiDAR axes too (h = height along the LiDAR's z; for a tilted camera the
+# camera-axis y mixes in the forward error).
 #   tools/eval_gpinit.sh [BUILD_DIR] [SEEDS] [FRAMES]     e.g. tools/eval_gpinit.sh build-E "1 2 3 4 5" 0
 set -euo pipefail
 BUILD=${1:-build}
@@ -45,6 +47,18 @@ try:
         row["roll_deg"] = math.degrees(math.atan2(E[2][1], E[2][2]))
         row["pitch_deg"] = math.degrees(math.asin(max(-1, min(1, -E[2][0]))))
         row["yaw_deg"] = math.degrees(math.atan2(E[1][0], E[0][0]))
+        # The same error in the LiDAR's axes (x forward, y left, z up): h = height along the LiDAR's
+        # up axis, the quantity the ground planes observe. The camera-axis y above is the height only
+        # for a level camera: a camera tilted by a carries sin(a) x the forward error (the zero prior
+        # when nothing observes it) into its y.
+        G = mat(tru["T_camera_lidar"])
+        Rg = [r[:3] for r in G[:3]]
+        tl = [sum(Rg[k][i]*E[k][3] for k in range(3)) for i in range(3)]
+        row["fwd_cm"], row["lat_cm"], row["h_cm"] = (100*v for v in tl)
+        El = [[sum(Rg[a][i]*E[a][b]*Rg[b][j] for a in range(3) for b in range(3)) for j in range(3)] for i in range(3)]
+        row["lroll_deg"] = math.degrees(math.atan2(El[2][1], El[2][2]))
+        row["lpitch_deg"] = math.degrees(math.asin(max(-1, min(1, -El[2][0]))))
+        row["lyaw_deg"] = math.degrees(math.atan2(El[1][0], El[0][0]))
         sig = res.get("sigma", {})
         row["sigma_x_cm"], row["sigma_y_cm"], row["sigma_z_cm"] = (100*float(sig.get(k, -1)) for k in ("x_m", "y_m", "z_m"))
         row["src"] = ",".join(str(res.get("translation_source", {}).get(k, "?")) for k in ("x", "y", "z"))
@@ -109,11 +123,13 @@ done
 python3 - "$ROWS" <<'PY'
 import json, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
-keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
-print("\n%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
+keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "h_cm", "lroll_deg", "lpitch_deg", "lyaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
+print("\ncamera axes: x lateral, y down, z forward; LiDAR axes: h = height (LiDAR z), l-roll/pitch/yaw about LiDAR x/y/z")
+print("%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "h cm", "lroll", "lpitch", "lyaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
 for r in rows:
     f = lambda k: ("%7.2f" % r[k]) if k in r else "     - "
-    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), f("roll_deg"), f("pitch_deg"), f("yaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
+    g = lambda k: ("%6.2f" % r[k]) if k in r else "    - "
+    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), g("roll_deg"), g("pitch_deg"), g("yaw_deg"), f("h_cm"), g("lroll_deg"), g("lpitch_deg"), g("lyaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
 print("\nmedian |error|:")
 groups = sorted(set(r["preset"] for r in rows)) + ["ALL"]
 for g in groups:

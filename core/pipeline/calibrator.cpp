@@ -367,6 +367,18 @@ struct Calibrator::Impl {
       std::vector<Vec3> pts;
       pts.reserve(r.kf.points_camera.size());
       for (const auto& p : r.kf.points_camera) pts.push_back(s * p);
+      // Ground candidates from the strip the camera drives over next (its own later keyframes).
+      if (cfg.ground_corridor.enabled) {
+        std::vector<Vec3> ahead;
+        const Isometry3 T_i_w = r.kf.T_world_camera.inverse();
+        const double reach = cfg.camera_ground.max_depth_m + cfg.ground_corridor.half_width_m;
+        for (std::size_t j = i + 1; j < ready.size() && ready[j].kf.segment == r.kf.segment; ++j) {
+          const Vec3 c = s * (T_i_w * ready[j].kf.T_world_camera.translation());
+          ahead.push_back(c);
+          if (c.norm() > reach) break;
+        }
+        pts = gpinit::corridor_points(pts, ahead, v, -Vec3::UnitY(), cfg.ground_corridor);
+      }
       gpinit::CameraGroundConfig cg = cfg.camera_ground;
       cg.seed = cfg.camera_ground.seed + static_cast<std::uint32_t>(r.kf.id);
       const gpinit::CameraGroundPlane plane = gpinit::fit_camera_ground(pts, v, cg);

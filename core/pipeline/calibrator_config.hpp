@@ -4,6 +4,7 @@
 // Stages own their config struct in their own header and it is aggregated here.
 #include "core/camera/monocular_sfm.hpp"
 #include "core/gpinit/camera_ground.hpp"
+#include "core/gpinit/ground_corridor.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
 #include "core/refine/edge_refiner.hpp"
 
@@ -54,6 +55,7 @@ struct CalibratorConfig {
   const char* stop_after = "refine";
   camera::SfmConfig sfm;
   gpinit::CameraGroundConfig camera_ground;
+  gpinit::GroundCorridorConfig ground_corridor;  // camera ground candidates: the driven strip only
   gpinit::InitialExtrinsicConfig initial_extrinsic;
   GpInitGateConfig gpinit_gates;
   CalibratorPipelineConfig pipeline;
