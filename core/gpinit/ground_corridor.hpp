@@ -13,7 +13,11 @@
 namespace galibr::gpinit {
 
 struct GroundCorridorConfig {
-  bool enabled = true;
+  // Off by default: on the simulator the road has no corner above the tracker's floor, so the
+  // corridor is left with nothing, or with a vehicle ahead (car_urban seed 2: a plane through a car
+  // roof, 1.35 m off, that passed every rotation check). Off until the ground under the vehicle is
+  // known to carry features (and a raised plane in the corridor is caught).
+  bool enabled = false;
   // Half-width of the driven strip: a vehicle half-width (0.3-1 m) plus 2 m for the neighbouring
   // lane's part, the path's lateral error and a curved path's straight extension. (KITTI: the
   // camera's ground candidates lie 1-4 m to the side, most at 2-3 m.)

@@ -23,6 +23,7 @@ TEST(GroundCorridor, StraightPathKeepsTheDrivenStripOnly) {
   const auto pts = ground_grid();
   const std::vector<Vec3> path{Vec3(0, 0, 1), Vec3(0, 0, 2), Vec3(0, 0, 3)};  // then extended straight
   GroundCorridorConfig c;
+  c.enabled = true;
   c.half_width_m = 2.0;
   const auto in = corridor_points(pts, path, Vec3::UnitZ(), -Vec3::UnitY(), c);
   ASSERT_FALSE(in.empty());
@@ -39,6 +40,7 @@ TEST(GroundCorridor, FollowsACurvedPathNotTheCameraAxis) {
   std::vector<Vec3> path;
   for (double a = 0.05; a <= 1.2; a += 0.05) path.push_back(Vec3(-20 * (1 - std::cos(a)), 0, 20 * std::sin(a)));
   GroundCorridorConfig c;
+  c.enabled = true;
   const auto in = corridor_points(pts, path, Vec3::UnitZ(), -Vec3::UnitY(), c);
   ASSERT_FALSE(in.empty());
   for (const auto& p : in) {

@@ -142,13 +142,13 @@ const bool registered = galibr::tools::register_command(
        auto points = std::make_shared<std::string>();
        auto seed = std::make_shared<int>(1);
        auto frames = std::make_shared<int>(0);
-       auto corridor = std::make_shared<double>(galibr::gpinit::GroundCorridorConfig{}.half_width_m);
+       auto corridor = std::make_shared<double>(0.0);
        app.add_option("dataset", *dataset, "The simulation's kitti folder")->required();
        app.add_option("--preset", *preset, "Simulator preset it was made with")->required();
        app.add_option("--seed", *seed, "Simulator seed it was made with")->required();
        app.add_option("--frames", *frames, "Scans it was made with (0 = preset default)");
        app.add_option("--points", *points, "Write every camera ground inlier with its truth to this file");
-       app.add_option("--corridor", *corridor, "Ground corridor half-width (m); 0 = off")->capture_default_str();
+       app.add_option("--corridor", *corridor, "Ground corridor half-width (m); 0 = off (the calibrator's default)")->capture_default_str();
        return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor); };
      }});
 
