@@ -495,17 +495,23 @@ struct Calibrator::Impl {
       k.points = c.points;
       k.ground = c.ground;
       k.stamp_ns = c.stamp_ns;
+      // The LiDAR's motion at the image time: the refiner estimates the LiDAR-camera time offset.
+      k.has_motion = lidar_velocity(c.stamp_ns, &k.velocity) && lidar_angular_velocity(c.stamp_ns, &k.angular_velocity);
       kfs.push_back(std::move(k));
     }
+    refine::RefineConfig rc = cfg.refine;
+    rc.time_offset_sigma_s = cfg.pipeline.time_offset_sigma_s;
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
+    const refine::RefineResult r = refine::refine_extrinsic(rc, intrinsics, kfs, result.T_camera_lidar_init);
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;
-    if (result.status == CalibrationStatus::kConverged) check_time_offset_confound();
+    // With the time offset estimated, its confound with the translation is inside the refined
+    // sigma (the marginal over dt); otherwise the translation sigma gets the fixed bound.
+    if (result.status == CalibrationStatus::kConverged && !r.time_offset_estimated) check_time_offset_confound();
   }
 
   // LiDAR velocity at t in the LiDAR frame at t (central difference over +-50 ms of odometry).
@@ -515,6 +521,15 @@ struct Calibrator::Impl {
     std::size_t n;
     if (!lidar_pose(t - kHalf, &A, &n) || !lidar_pose(t + kHalf, &B, &n) || !lidar_pose(t, &C, &n)) return false;
     *v = C.linear().transpose() * (B.translation() - A.translation()) / (2 * 1e-9 * static_cast<double>(kHalf));
+    return true;
+  }
+  // LiDAR angular velocity at t in the LiDAR frame (central difference over +-50 ms of odometry).
+  bool lidar_angular_velocity(std::int64_t t, Vec3* w) const {
+    constexpr std::int64_t kHalf = 50'000'000;
+    Isometry3 A, B;
+    std::size_t n;
+    if (!lidar_pose(t - kHalf, &A, &n) || !lidar_pose(t + kHalf, &B, &n)) return false;
+    *w = geometry::so3_log(A.linear().transpose() * B.linear()) / (2 * 1e-9 * static_cast<double>(kHalf));
     return true;
   }
 

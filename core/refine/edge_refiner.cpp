@@ -17,6 +17,10 @@ namespace {
 
 using geometry::Vec6;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
+// Parameters: the left perturbation of the extrinsic (tx ty tz, rx ry rz) and the time offset dt.
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+using Mat7 = Eigen::Matrix<double, 7, 7>;
+using Row7 = Eigen::Matrix<double, 1, 7>;
 
 // An image segment in ideal (undistorted pinhole) pixel coordinates.
 struct Seg {
@@ -36,6 +40,7 @@ struct KeyframeLines {
 struct EdgeSample {
   Eigen::Vector3d p;        // LiDAR frame
   Eigen::Vector2d tangent;  // image direction at extraction
+  Eigen::Vector3d motion = Eigen::Vector3d::Zero();  // v + w x p: the point's apparent velocity (m/s)
 };
 
 struct Match {
@@ -128,20 +133,23 @@ struct Problem {
   const std::vector<RefineKeyframe>* keyframes = nullptr;
   const std::vector<int>* cell_px = nullptr;  // per keyframe: depth-image cell size (chosen once)
   std::vector<int> kf_ids;  // which keyframes take part
+  bool estimate_dt = false;  // the time offset is a parameter (else held at 0)
+  double prior_lambda = 0;   // LM weight of the time-offset prior (px^2 / s^2)
 };
 
 struct Linearisation {
-  Mat6 H = Mat6::Zero();
-  Vec6 g = Vec6::Zero();
+  Mat7 H = Mat7::Zero();
+  Vec7 g = Vec7::Zero();
   double cost = 0;
   int n = 0;
   double sum_r2 = 0;
 };
 
-// Residual (signed point-to-line distance, px) and its Jacobian w.r.t. the left perturbation.
-bool residual(const CameraIntrinsics& K, const Isometry3& T, const Eigen::Vector3d& p, const Seg& g,
-              double* r, Eigen::Matrix<double, 1, 6>* J) {
-  const Eigen::Vector3d q = T * p;
+// Residual (signed point-to-line distance, px) and its Jacobian w.r.t. the left perturbation and
+// the time offset: the point is seen at p - dt * motion (LiDAR frame at image stamp + dt).
+bool residual(const CameraIntrinsics& K, const Isometry3& T, double dt, const EdgeSample& sample, const Seg& g,
+              double* r, Row7* J) {
+  const Eigen::Vector3d q = T * (sample.p - dt * sample.motion);
   if (q.z() < 0.1) return false;
   const double iz = 1.0 / q.z();
   const Eigen::Vector2d px(K.fx * q.x() * iz + K.cx, K.fy * q.y() * iz + K.cy);
@@ -151,7 +159,8 @@ bool residual(const CameraIntrinsics& K, const Isometry3& T, const Eigen::Vector
     dp << K.fx * iz, 0, -K.fx * q.x() * iz * iz, 0, K.fy * iz, -K.fy * q.y() * iz * iz;
     const Eigen::Matrix<double, 1, 3> a = g.n.transpose() * dp;
     J->head<3>() = a;
-    J->tail<3>() = -a * geometry::skew(q);  // d(q)/d(phi) = -[q]x
+    J->segment<3>(3) = -a * geometry::skew(q);  // d(q)/d(phi) = -[q]x
+    (*J)(6) = -a.dot(T.linear() * sample.motion);  // d(q)/d(dt) = -R * motion
   }
   return true;
 }
@@ -174,7 +183,7 @@ struct LevelState {
   int edge_points = 0;
 };
 
-void extract_samples(const Problem& P, const Isometry3& T, LevelState& st) {
+void extract_samples(const Problem& P, const Isometry3& T, double dt, LevelState& st) {
   const RefineConfig& c = *P.config;
   OcclusionEdgeExtractor ex(c.occlusion);
   std::vector<OcclusionEdgePoint> edges;
@@ -183,7 +192,12 @@ void extract_samples(const Problem& P, const Isometry3& T, LevelState& st) {
   for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
     const RefineKeyframe& kf = (*P.keyframes)[static_cast<std::size_t>(P.kf_ids[i])];
     const int cell = P.cell_px != nullptr ? (*P.cell_px)[static_cast<std::size_t>(P.kf_ids[i])] : 0;
-    ex.extract(*P.K, kf.points, T, edges, kf.ground.empty() ? nullptr : &kf.ground, cell);
+    // The silhouettes as the camera sees them at stamp + dt: the keyframe shifted by -dt * v (the
+    // rotation's share, dt * w x p, is a fraction of a pixel at these dt and is left out here; the
+    // residuals below use the full motion).
+    Isometry3 T_view = T;
+    if (P.estimate_dt && kf.has_motion) T_view.translation() -= dt * (T.linear() * kf.velocity);
+    ex.extract(*P.K, kf.points, T_view, edges, kf.ground.empty() ? nullptr : &kf.ground, cell);
     int valid = 0;
     for (const auto& e : edges) valid += e.tangent_valid ? 1 : 0;
     const int cap = std::max(1, c.max_points_per_keyframe);
@@ -195,13 +209,15 @@ void extract_samples(const Problem& P, const Isometry3& T, LevelState& st) {
       if (!e.tangent_valid) continue;
       if (k++ < next) continue;
       next += stride;
-      out.push_back({e.p_lidar.cast<double>(), e.tangent.cast<double>()});
+      EdgeSample sample{e.p_lidar.cast<double>(), e.tangent.cast<double>()};
+      if (P.estimate_dt && kf.has_motion) sample.motion = kf.velocity + kf.angular_velocity.cross(sample.p);
+      out.push_back(sample);
     }
     st.edge_points += static_cast<int>(out.size());
   }
 }
 
-void associate_all(const Problem& P, const Isometry3& T, double radius, LevelState& st) {
+void associate_all(const Problem& P, const Isometry3& T, double dt, double radius, LevelState& st) {
   const RefineConfig& c = *P.config;
   const double cos_angle = std::cos(c.max_angle_rad);
   st.matches.clear();
@@ -210,7 +226,7 @@ void associate_all(const Problem& P, const Isometry3& T, double radius, LevelSta
     KeyframeLines& L = (*P.lines)[static_cast<std::size_t>(P.kf_ids[i])];
     const auto& S = st.samples[i];
     for (std::size_t j = 0; j < S.size(); ++j) {
-      const Eigen::Vector3d q = T * S[j].p;
+      const Eigen::Vector3d q = T * (S[j].p - dt * S[j].motion);
       if (q.z() < 0.1) continue;
       const Eigen::Vector2d px(P.K->fx * q.x() / q.z() + P.K->cx, P.K->fy * q.y() / q.z() + P.K->cy);
       // Rotate the tangent with the change of extrinsic since extraction (small; keep as is).
@@ -221,15 +237,15 @@ void associate_all(const Problem& P, const Isometry3& T, double radius, LevelSta
   }
 }
 
-Linearisation linearise(const Problem& P, const Isometry3& T, const LevelState& st, double k,
+Linearisation linearise(const Problem& P, const Isometry3& T, double dt, const LevelState& st, double k,
                         bool jacobian) {
   Linearisation L;
   for (const Match& m : st.matches) {
     const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])]
                        .segs[static_cast<std::size_t>(m.seg)];
     double r;
-    Eigen::Matrix<double, 1, 6> J;
-    if (!residual(*P.K, T, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g, &r,
+    Row7 J;
+    if (!residual(*P.K, T, dt, st.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)], g, &r,
                   jacobian ? &J : nullptr))
       continue;
     L.cost += kernel_cost(r, k, P.config->cauchy);
@@ -241,11 +257,18 @@ Linearisation linearise(const Problem& P, const Isometry3& T, const LevelState& 
       L.g.noalias() += w * J.transpose() * r;
     }
   }
+  // The time offset's prior, N(0, sigma^2), in the residuals' units (Problem::prior_lambda).
+  if (P.estimate_dt) {
+    L.cost += 0.5 * P.prior_lambda * dt * dt;
+    L.H(6, 6) += P.prior_lambda;
+    L.g(6) += P.prior_lambda * dt;
+  }
   return L;
 }
 
 struct SolveOutcome {
   Isometry3 T = Isometry3::Identity();
+  double dt = 0;  // time offset (s), 0 when not estimated
   LevelState final_state;
   double final_radius = 0;
   int iterations = 0;
@@ -258,9 +281,10 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
   const RefineConfig& c = *P.config;
   SolveOutcome out;
   Isometry3 T = T_init;
+  double dt = 0;
   for (double radius : c.search_radii_px) {
     LevelState st;
-    extract_samples(P, T, st);  // occlusion edges recomputed with the current estimate
+    extract_samples(P, T, dt, st);  // occlusion edges recomputed with the current estimate
     const double k = std::max(c.huber_min_px, c.huber_fraction * radius);
     double lambda = 1e-3;
     const int iterations_before = out.iterations;
@@ -272,37 +296,44 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
     for (int it = 0; it < c.iterations_per_level; ++it) {
       bool fresh = false;
       if (need_association || since_association >= std::max(1, c.reassociate_every)) {
-        associate_all(P, T, radius, st);
+        associate_all(P, T, dt, radius, st);
         need_association = false;
         since_association = 0;
         fresh = true;
         if (st.matches.size() < 12) break;
       }
-      const Linearisation L = linearise(P, T, st, k, true);
+      const Linearisation L = linearise(P, T, dt, st, k, true);
       bool accepted = false;
-      Vec6 delta = Vec6::Zero();
+      Vec7 delta = Vec7::Zero();
       for (int trial = 0; trial < 6 && !accepted; ++trial) {
-        Mat6 A = L.H;
+        Mat7 A = L.H;
         const double floor_t = 1e-6 * std::max(1e-12, L.H.topLeftCorner<3, 3>().diagonal().maxCoeff());
-        const double floor_r = 1e-6 * std::max(1e-12, L.H.bottomRightCorner<3, 3>().diagonal().maxCoeff());
+        const double floor_r = 1e-6 * std::max(1e-12, L.H.block<3, 3>(3, 3).diagonal().maxCoeff());
         for (int d = 0; d < 6; ++d) A(d, d) += lambda * std::max(L.H(d, d), d < 3 ? floor_t : floor_r) + (d < 3 ? floor_t : floor_r);
+        A(6, 6) += lambda * L.H(6, 6);
+        delta.setZero();
         if (radius > c.rotation_only_above_px) {
           // Coarse levels: rotation only. At GP-init-sized errors the rotation dominates the pixel
           // offsets; letting the weakly observed translation follow wrong coarse associations
-          // drags it into a false minimum.
-          delta.setZero();
-          delta.tail<3>() = A.bottomRightCorner<3, 3>().ldlt().solve(-L.g.tail<3>());
-        } else {
+          // drags it into a false minimum. The time offset (a translation-like shift) waits too.
+          delta.segment<3>(3) = A.block<3, 3>(3, 3).ldlt().solve(-L.g.segment<3>(3));
+        } else if (P.estimate_dt) {
           delta = A.ldlt().solve(-L.g);
+        } else {
+          delta.head<6>() = A.topLeftCorner<6, 6>().ldlt().solve(-L.g.head<6>());
         }
         if (!delta.allFinite()) { lambda *= 10; continue; }
-        // Trust region: a step never moves more than 10 cm / 1 degree.
-        const double scale = std::max({1.0, delta.head<3>().norm() / 0.1, delta.tail<3>().norm() / geometry::deg2rad(1.0)});
+        // Trust region: a step never moves more than 10 cm / 1 degree / max_time_offset_step_s.
+        const double scale = std::max({1.0, delta.head<3>().norm() / 0.1, delta.segment<3>(3).norm() / geometry::deg2rad(1.0),
+                                       std::abs(delta(6)) / std::max(1e-6, c.max_time_offset_step_s)});
         delta /= scale;
-        const Isometry3 T_new = geometry::se3_exp(delta) * T;
-        const Linearisation Ln = linearise(P, T_new, st, k, false);
+        const Vec6 d6 = delta.head<6>();
+        const Isometry3 T_new = geometry::se3_exp(d6) * T;
+        const double dt_new = dt + delta(6);
+        const Linearisation Ln = linearise(P, T_new, dt_new, st, k, false);
         if (Ln.cost < L.cost) {
           T = T_new;
+          dt = dt_new;
           lambda = std::max(1e-7, lambda / 3);
           accepted = true;
           // The reweighted (IRLS) Gauss-Newton step of a redescending kernel undershoots: with
@@ -310,11 +341,13 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
           // step while the cost keeps falling (cost-only evaluations, no association).
           double best = Ln.cost;
           for (int e = 0; e < c.step_extensions; ++e) {
-            const Isometry3 T_ext = geometry::se3_exp(delta) * T;
-            const double ce = linearise(P, T_ext, st, k, false).cost;
+            const Isometry3 T_ext = geometry::se3_exp(d6) * T;
+            const double dt_ext = dt + delta(6);
+            const double ce = linearise(P, T_ext, dt_ext, st, k, false).cost;
             if (!(ce < best)) break;
             best = ce;
             T = T_ext;
+            dt = dt_ext;
           }
         } else {
           lambda *= 4;
@@ -322,14 +355,16 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
       }
       ++out.iterations;
       ++since_association;
-      if (!accepted || (delta.head<3>().norm() < c.step_tolerance_m && delta.tail<3>().norm() < c.step_tolerance_rad)) {
+      // dt: 0.05 ms, i.e. 0.4 mm at 7.5 m/s (below the translation tolerance).
+      if (!accepted || (delta.head<3>().norm() < c.step_tolerance_m && delta.segment<3>(3).norm() < c.step_tolerance_rad &&
+                        std::abs(delta(6)) < 5e-5)) {
         if (fresh) break;
         need_association = true;
       }
     }
-    associate_all(P, T, radius, st);
+    associate_all(P, T, dt, radius, st);
     {
-      const Linearisation Ld = linearise(P, T, st, k, false);
+      const Linearisation Ld = linearise(P, T, dt, st, k, false);
       LevelStats ls;
       ls.radius_px = radius;
       ls.edge_points = st.edge_points;
@@ -343,12 +378,14 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
     ++out.levels;
   }
   out.T = T;
+  out.dt = dt;
   return out;
 }
 
 struct Uncertainty {
   std::array<double, 6> sigma{{-1, -1, -1, -1, -1, -1}};
   std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
+  double sigma_dt = -1;  // time offset (s), when estimated
   double min_eig = 0;
   bool ok = false;
   int inliers = 0;
@@ -356,24 +393,49 @@ struct Uncertainty {
   double rms = -1;
 };
 
+// Sum of g g^T over clusters of consecutive equal keys (clusters sorted by key).
+template <class KeyOf>
+Mat7 cluster_meat(const std::vector<std::pair<long, Vec7>>& clusters, KeyOf key_of, int* count) {
+  Mat7 B = Mat7::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < clusters.size();) {
+    Vec7 gsum = Vec7::Zero();
+    const long key = key_of(clusters[i].first);
+    std::size_t j = i;
+    for (; j < clusters.size() && key_of(clusters[j].first) == key; ++j) gsum += clusters[j].second;
+    B.noalias() += gsum * gsum.transpose();
+    ++n;
+    i = j;
+  }
+  *count = n;
+  return B;
+}
+
+// Covariance of the 6 extrinsic parameters and the time offset. With the time offset estimated,
+// the extrinsic's block is the marginal over dt: a direction the edges cannot tell from a time
+// offset keeps the prior's share (speed x sigma_dt). Three estimates, the largest per axis is kept:
+//  - classic: s2 (H + s2 / sigma_dt^2 e e^T)^-1, s2 the weighted residual variance;
+//  - cluster sandwich over image segments and (with >= 12 keyframes) over keyframes, for the
+//    estimator actually run (prior weight lambda in the LM): A^-1 (B + lambda^2 sigma_dt^2 e e^T) A^-1,
+//    A = H + lambda e e^T (the prior is one more independent "observation" of dt with variance sigma_dt^2).
 Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
   const RefineConfig& c = *P.config;
   Uncertainty u;
   const double k = std::max(c.huber_min_px, c.huber_fraction * s.final_radius);
-  Mat6 H = Mat6::Zero();
+  Mat7 H = Mat7::Zero();
   double sum_w_r2 = 0, sum_r2 = 0;
   int n = 0;
   // Cluster-robust "meat": residuals on one image segment are correlated (one edge, one offset).
-  std::vector<std::pair<long, Vec6>> clusters;
-  std::vector<long> keys;
+  std::vector<std::pair<long, Vec7>> clusters;
   for (const Match& m : s.final_state.matches) {
     const Seg& g = (*P.lines)[static_cast<std::size_t>(P.kf_ids[static_cast<std::size_t>(m.kf)])]
                        .segs[static_cast<std::size_t>(m.seg)];
     double r;
-    Eigen::Matrix<double, 1, 6> J;
-    if (!residual(*P.K, s.T, s.final_state.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)].p, g,
-                  &r, &J))
+    Row7 J;
+    if (!residual(*P.K, s.T, s.dt, s.final_state.samples[static_cast<std::size_t>(m.kf)][static_cast<std::size_t>(m.point)],
+                  g, &r, &J))
       continue;
+    if (!P.estimate_dt) J(6) = 0;
     const double w = kernel_weight(r, k, c.cauchy);
     H.noalias() += w * J.transpose() * J;
     sum_w_r2 += w * r * r;
@@ -386,62 +448,66 @@ Uncertainty uncertainty(const Problem& P, const SolveOutcome& s) {
   if (n == 0) return u;
   u.rms = std::sqrt(sum_r2 / n);
   std::sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  Mat6 B = Mat6::Zero();
-  int segments = 0;
-  for (std::size_t i = 0; i < clusters.size();) {
-    Vec6 gsum = Vec6::Zero();
-    std::size_t j = i;
-    for (; j < clusters.size() && clusters[j].first == clusters[i].first; ++j) gsum += clusters[j].second;
-    B.noalias() += gsum * gsum.transpose();
-    ++segments;
-    i = j;
-  }
-  u.segments = segments;
+  int segments = 0, frames = 0;
+  const Mat7 B = cluster_meat(clusters, [](long key) { return key; }, &segments);
   // Coarser clusters: all residuals of one keyframe. Segment clusters still treat two segments of
   // one keyframe as independent, but an error of that keyframe's pose or stamp, or of the image
   // (blur, rolling exposure), shifts all of them together.
-  Mat6 B_kf = Mat6::Zero();
-  int frames = 0;
-  for (std::size_t i = 0; i < clusters.size();) {
-    Vec6 gsum = Vec6::Zero();
-    const long kf = clusters[i].first / 1000000L;
-    std::size_t j = i;
-    for (; j < clusters.size() && clusters[j].first / 1000000L == kf; ++j) gsum += clusters[j].second;
-    B_kf.noalias() += gsum * gsum.transpose();
-    ++frames;
-    i = j;
-  }
-  if (!H.allFinite() || n <= 6) return u;
-  Vec6 dsq;
-  for (int i = 0; i < 6; ++i) dsq(i) = H(i, i) > 0 ? 1.0 / std::sqrt(H(i, i)) : 0.0;
+  const Mat7 B_kf = cluster_meat(clusters, [](long key) { return key / 1000000L; }, &frames);
+  u.segments = segments;
+  const int n_par = P.estimate_dt ? 7 : 6;
+  if (!H.allFinite() || n <= n_par) return u;
+  const double s2 = sum_w_r2 / (n - n_par);
+  const double sigma_dt = P.estimate_dt ? c.time_offset_sigma_s : 0.0;
+  // Bread of the estimator that was run (LM units, prior weight prior_lambda). Without the time
+  // offset its row is a unit placeholder that decouples it (the 6x6 block is then exactly the old one).
+  Mat7 A = H;
+  if (P.estimate_dt) A(6, 6) += P.prior_lambda;
+  else A(6, 6) = 1.0;
+  Vec7 dsq;
+  for (int i = 0; i < 7; ++i) dsq(i) = A(i, i) > 0 ? 1.0 / std::sqrt(A(i, i)) : 0.0;
   if ((dsq.array() <= 0).any()) return u;
-  const Mat6 Hn = dsq.asDiagonal() * H * dsq.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Mat6> es(Hn);
-  u.min_eig = es.eigenvalues()(0);
+  const Mat7 An = dsq.asDiagonal() * A * dsq.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Mat7> es(An);
+  if (!(es.eigenvalues()(0) > 1e-14)) return u;
+  const Mat7 An_inv = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  const Mat7 Ainv = dsq.asDiagonal() * An_inv * dsq.asDiagonal();
+  // The extrinsic's information with dt marginalised (Schur complement), normalised by the raw
+  // diagonal: its smallest eigenvalue is the degeneracy figure.
+  const Mat6 S = Ainv.topLeftCorner<6, 6>().inverse();
+  Vec6 d6;
+  for (int i = 0; i < 6; ++i) d6(i) = H(i, i) > 0 ? 1.0 / std::sqrt(H(i, i)) : 0.0;
+  if ((d6.array() <= 0).any() || !S.allFinite()) return u;
+  const Mat6 Sn = d6.asDiagonal() * S * d6.asDiagonal();
+  u.min_eig = Eigen::SelfAdjointEigenSolver<Mat6>(Sn).eigenvalues()(0);
   if (!(u.min_eig > 1e-10)) return u;
-  const Mat6 Hn_inv = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
-  const Mat6 Hinv = dsq.asDiagonal() * Hn_inv * dsq.asDiagonal();
-  // Observability of axis i: its information after marginalising the other five axes, relative to
-  // the mean raw information of its group (translations or rotations). 1 = as informative as an
-  // average axis and independent of the others; near 0 = not constrained by these edges.
+  // Observability of axis i: its information after marginalising the other axes (and dt),
+  // relative to the mean raw information of its group (translations or rotations). 1 = as
+  // informative as an average axis and independent of the others; near 0 = not constrained.
   const double mean_t = H.topLeftCorner<3, 3>().diagonal().mean();
-  const double mean_r = H.bottomRightCorner<3, 3>().diagonal().mean();
+  const double mean_r = H.block<3, 3>(3, 3).diagonal().mean();
   for (int i = 0; i < 6; ++i) {
-    const double marginal = Hinv(i, i) > 0 ? 1.0 / Hinv(i, i) : 0.0;
+    const double marginal = Ainv(i, i) > 0 ? 1.0 / Ainv(i, i) : 0.0;
     const double ref = i < 3 ? mean_t : mean_r;
     u.observability[static_cast<std::size_t>(i)] = ref > 0 ? std::min(1.0, std::sqrt(marginal / ref)) : 0.0;
   }
-  const double s2 = sum_w_r2 / (n - 6);
-  const Mat6 cov_classic = s2 * Hinv;
-  const double small = segments > 6 ? static_cast<double>(segments) / (segments - 6) : 1e6;
-  const Mat6 cov_cluster = small * Hinv * B * Hinv;
+  Mat7 Ac = H;  // classic: the prior in the residuals' own scale
+  if (P.estimate_dt) Ac(6, 6) += s2 / (sigma_dt * sigma_dt);
+  else Ac(6, 6) = 1.0;
+  const Mat7 cov_classic = s2 * Ac.ldlt().solve(Mat7::Identity());
+  Mat7 prior_meat = Mat7::Zero();
+  if (P.estimate_dt) prior_meat(6, 6) = P.prior_lambda * P.prior_lambda * sigma_dt * sigma_dt;
+  const double small = segments > n_par ? static_cast<double>(segments) / (segments - n_par) : 1e6;
+  const Mat7 cov_cluster = Ainv * (small * B + prior_meat) * Ainv;
   // A sandwich over G clusters estimates 21 covariance entries from G gradient sums: with fewer
   // than 12 keyframes it is too noisy to use (the segment clusters still apply).
-  const Mat6 cov_keyframe = frames >= 12 ? (static_cast<double>(frames) / (frames - 6)) * Hinv * B_kf * Hinv
-                                         : Mat6::Zero().eval();
+  const Mat7 cov_keyframe = frames >= 12
+                                ? (Ainv * ((static_cast<double>(frames) / (frames - n_par)) * B_kf + prior_meat) * Ainv).eval()
+                                : Mat7::Zero().eval();
   for (int i = 0; i < 6; ++i)
     u.sigma[static_cast<std::size_t>(i)] =
         std::sqrt(std::max({cov_classic(i, i), cov_cluster(i, i), cov_keyframe(i, i), 0.0}));
+  if (P.estimate_dt) u.sigma_dt = std::sqrt(std::max({cov_classic(6, 6), cov_cluster(6, 6), cov_keyframe(6, 6), 0.0}));
   u.ok = true;
   return u;
 }
@@ -486,6 +552,13 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   P.lines = &lines;
   P.keyframes = &keyframes;
   for (std::size_t i = 0; i < keyframes.size(); ++i) P.kf_ids.push_back(static_cast<int>(i));
+  // The time offset is estimated when its prior is configured and every keyframe has its motion
+  // (a keyframe without would be read as standing still: its points not shifted by dt).
+  P.estimate_dt = config.time_offset_sigma_s > 0 &&
+                  std::all_of(keyframes.begin(), keyframes.end(), [](const RefineKeyframe& k) { return k.has_motion; });
+  if (P.estimate_dt)
+    P.prior_lambda = config.time_offset_prior_px * config.time_offset_prior_px /
+                     (config.time_offset_sigma_s * config.time_offset_sigma_s);
   // Depth-image cell size per keyframe, once: it follows the LiDAR's sample spacing in the image,
   // which a GP-init-sized change of extrinsic hardly changes (choosing it costs ~20 projections).
   std::vector<int> cells(keyframes.size(), config.occlusion.cell_px);
@@ -499,6 +572,9 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   const SolveOutcome full = solve(P, T_init);
   const Uncertainty u = uncertainty(P, full);
   res.T_camera_lidar = full.T;
+  res.time_offset_estimated = P.estimate_dt;
+  res.time_offset_s = full.dt;
+  res.time_offset_sigma_s = u.sigma_dt;
   res.sigma = u.sigma;
   res.observability = u.observability;
   res.min_normalised_eigenvalue = u.min_eig;
@@ -538,6 +614,10 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     const Uncertainty ua = uncertainty(A, sa), ub = uncertainty(B, sb);
     res.T_half_a = sa.T;
     res.T_half_b = sb.T;
+    if (P.estimate_dt) {
+      res.quality["refine_half_a_time_offset_ms"] = 1e3 * sa.dt;
+      res.quality["refine_half_b_time_offset_ms"] = 1e3 * sb.dt;
+    }
     const Isometry3 D = sa.T * sb.T.inverse();
     f.subset_checked = true;
     f.subset_translation_m = D.translation().norm();
@@ -575,6 +655,12 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   q["refine_residual_px"] = f.residual_px;
   q["refine_min_normalised_eigenvalue"] = u.min_eig;
   q["refine_levels"] = full.levels;
+  q["refine_time_offset_estimated"] = P.estimate_dt ? 1 : 0;
+  if (P.estimate_dt) {
+    q["refine_time_offset_ms"] = 1e3 * full.dt;
+    q["refine_time_offset_sigma_ms"] = 1e3 * u.sigma_dt;
+    q["refine_time_offset_prior_sigma_ms"] = 1e3 * config.time_offset_sigma_s;
+  }
   q["refine_iterations"] = full.iterations;
   static const char* const axes[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
   for (int i = 0; i < 6; ++i) q[std::string("refine_observability_") + axes[i]] = u.observability[static_cast<std::size_t>(i)];

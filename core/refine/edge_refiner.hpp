@@ -31,6 +31,13 @@ struct RefineKeyframe {
   std::vector<Eigen::Vector3f> points;      // non-ground points, LiDAR frame at the image time
   std::vector<Eigen::Vector3f> ground;      // optional: ground points (occupy depth, never edges)
   std::int64_t stamp_ns = 0;
+  // The LiDAR's motion at the image time, in the LiDAR frame at that time (m/s, rad/s). If the
+  // image was really taken at stamp + dt (a LiDAR-camera time offset), a point p is seen where the
+  // LiDAR frame at stamp + dt has it: p - dt * (velocity + angular_velocity x p) to first order.
+  // has_motion = false: not known; the time offset is then not estimated (see RefineConfig).
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  bool has_motion = false;
 };
 
 struct RefineConfig {
@@ -66,6 +73,17 @@ struct RefineConfig {
   bool subset_start_from_solution = false;
   // Sigma per axis is at least half the halves' disagreement on that axis (see refine_extrinsic).
   bool subset_sigma_floor = true;
+  // The LiDAR-camera time offset dt (s) is a 7th parameter with a Gaussian prior N(0, sigma^2)
+  // whenever every keyframe has its motion (RefineKeyframe::has_motion) and sigma > 0; the
+  // calibrator sets it from CalibratorPipelineConfig::time_offset_sigma_s. The translation sigma is
+  // then the marginal with dt free: along a constant straight motion it stays ~ speed * sigma (the
+  // edges cannot tell a lever arm from a time offset there); speed changes and turns separate them.
+  double time_offset_sigma_s = 0.0;
+  // In the LM cost the prior is weighted as (prior_px / sigma)^2 * dt^2 / 2 against the residuals
+  // (px^2): prior_px is the pixel noise the prior is scaled to. The reported sigma uses the
+  // residuals' own scale and the cluster sandwich (see uncertainty()).
+  double time_offset_prior_px = 1.0;
+  double max_time_offset_step_s = 0.005;  // trust region of one LM step on dt
 };
 
 // What one coarse-to-fine level ended with (diagnostics).
@@ -90,6 +108,11 @@ struct RefineResult {
   // Also the smallest eigenvalue of the normalised Hessian D H D, D = diag(H)^-1/2.
   std::array<double, 6> observability{{0, 0, 0, 0, 0, 0}};
   double min_normalised_eigenvalue = 0;
+  // The estimated LiDAR-camera time offset (the points are taken at image stamp + dt) and its
+  // 1-sigma; estimated = false when it was held at 0 (no motion given or no prior configured).
+  bool time_offset_estimated = false;
+  double time_offset_s = 0;
+  double time_offset_sigma_s = -1;
   QualityFigures figures;
   int keyframes_used = 0;
   int levels_run = 0;

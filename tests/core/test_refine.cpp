@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
 #include <random>
 
 using namespace galibr;
@@ -303,6 +304,86 @@ TEST(Refine, SigmaReflectsAWeakAxis) {
   // ... and the reported sigma stays honest: finite and not below the rich scene's by much.
   ASSERT_GT(rw.sigma[1], 0);
   EXPECT_GT(rw.sigma[1], 0.5 * rr.sigma[1]);
+}
+
+// The LiDAR-camera time offset as a 7th parameter. Keyframes of the box scene get a motion
+// (velocity, turn rate; LiDAR frame) and their points are stored as the LiDAR saw them dt_true
+// before the image: p = p_seen + dt_true * (v + w x p_seen), what a late-stamped camera gives.
+std::vector<RefineKeyframe> moving_box_scene(const CameraIntrinsics& K, const Isometry3& T, int keyframes,
+                                             unsigned seed, double dt_true, const std::vector<Vec3>& v_camera,
+                                             const std::vector<Vec3>& w_camera) {
+  auto kfs = box_scene(K, T, keyframes, seed);
+  const Mat3 R_lc = T.linear().transpose();
+  for (std::size_t i = 0; i < kfs.size(); ++i) {
+    auto& kf = kfs[i];
+    kf.has_motion = true;
+    kf.velocity = R_lc * v_camera[i % v_camera.size()];
+    kf.angular_velocity = R_lc * w_camera[i % w_camera.size()];
+    for (auto& p : kf.points) {
+      const Vec3 q = p.cast<double>();
+      p = (q + dt_true * (kf.velocity + kf.angular_velocity.cross(q))).cast<float>();
+    }
+  }
+  return kfs;
+}
+
+TEST(Refine, TimeOffsetIsRecoveredWhenTheMotionVaries) {
+  // Speeds 2-8 m/s forward, some sideways, turns of +-0.3 rad/s: the shift dt * v differs per
+  // keyframe, so dt separates from the lever arm.
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const double dt_true = 0.008;
+  const std::vector<Vec3> v{{0, 0, 2.0}, {1.0, 0, 8.0}, {0, 0, 5.0}, {-1.5, 0, 3.0}};
+  const std::vector<Vec3> w{{0, 0.3, 0}, {0, -0.2, 0}, {0, 0, 0}, {0, 0.1, 0}};
+  const auto kfs = moving_box_scene(K, T_true, 8, 7, dt_true, v, w);
+  const Isometry3 T0 = perturb(T_true, Vec3(0.05, -0.04, 0.05), Vec3(deg2rad(0.8), deg2rad(-0.6), deg2rad(0.5)));
+  RefineConfig cfg;
+  cfg.time_offset_sigma_s = 0.005;
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
+  ASSERT_TRUE(r.time_offset_estimated);
+  ASSERT_GT(r.time_offset_sigma_s, 0);
+  std::printf("time offset: true %.2f ms, estimated %.2f +- %.2f ms (prior sigma 5 ms)\n", 1e3 * dt_true,
+              1e3 * r.time_offset_s, 1e3 * r.time_offset_sigma_s);
+  // The data, not the prior, decides it ...
+  EXPECT_LT(r.time_offset_sigma_s, 0.5 * cfg.time_offset_sigma_s);
+  // ... and it is recovered within its sigma (2 sigma: one deterministic draw).
+  EXPECT_LT(std::abs(r.time_offset_s - dt_true), 2 * r.time_offset_sigma_s);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_true);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(e.translation[i]), std::max(0.01, 3 * r.sigma[i])) << "axis " << i;
+    EXPECT_LT(rad2deg(std::abs(e.rpy[i])), 0.1) << "axis " << i;
+  }
+  // Without the 7th parameter the same data leave a bias of dt * v (several cm) in the translation.
+  RefineConfig fixed = cfg;
+  fixed.time_offset_sigma_s = 0;
+  const RefineResult f = refine_extrinsic(fixed, K, kfs, T0);
+  EXPECT_FALSE(f.time_offset_estimated);
+  const auto ef = geometry::extrinsic_error(f.T_camera_lidar, T_true);
+  EXPECT_GT(ef.translation.norm(), 2 * e.translation.norm());
+}
+
+TEST(Refine, ConstantStraightMotionLeavesTheForwardSigmaAtSpeedTimesTimeOffsetSigma) {
+  // 7.5 m/s straight ahead (camera z) on every keyframe: dt and the forward lever arm are one
+  // unknown, so the forward sigma is the prior's, speed x sigma_dt = 3.75 cm, and not converged.
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const double speed = 7.5;
+  const auto kfs = moving_box_scene(K, T_true, 8, 7, 0.0, {Vec3(0, 0, speed)}, {Vec3::Zero()});
+  const Isometry3 T0 = perturb(T_true, Vec3(0.03, -0.02, 0.03), Vec3(deg2rad(0.5), deg2rad(-0.4), deg2rad(0.3)));
+  RefineConfig cfg;
+  cfg.time_offset_sigma_s = 0.005;
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
+  ASSERT_TRUE(r.time_offset_estimated);
+  std::printf("straight drive: sigma x y z %.2f %.2f %.2f cm, dt %.2f +- %.2f ms; %s\n", 100 * r.sigma[0],
+              100 * r.sigma[1], 100 * r.sigma[2], 1e3 * r.time_offset_s, 1e3 * r.time_offset_sigma_s, r.reason.c_str());
+  EXPECT_GE(r.sigma[2], 0.8 * speed * cfg.time_offset_sigma_s);
+  EXPECT_GE(r.time_offset_sigma_s, 0.8 * cfg.time_offset_sigma_s);  // the data say nothing about dt
+  EXPECT_LT(r.sigma[0], 0.01);  // across the motion the edges still decide
+  EXPECT_NE(r.status, CalibrationStatus::kConverged);
+  // The same keyframes without the 7th parameter: the forward sigma is the edges' alone.
+  RefineConfig fixed = cfg;
+  fixed.time_offset_sigma_s = 0;
+  EXPECT_LT(refine_extrinsic(fixed, K, kfs, T0).sigma[2], 0.5 * r.sigma[2]);
 }
 
 TEST(QualityGates, EachGateRejects) {
