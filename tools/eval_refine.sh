@@ -15,6 +15,8 @@
 #           along its x (--bump-time T/2 ...); a converged answer counts as wrong only when it is
 #           wrong against both the extrinsic before and the one after the bump
 #   noise - image noise sigma 6 grey levels and a per-frame gain in [0.7, 1.3]
+#   offset - every image exposed 8 ms after its stamp (--time-offset 0.008); the row prints the
+#           refinement's time-offset estimate and sigma
 set -euo pipefail
 BUILD=${1:-build}
 SEEDS=${2:-"1 2 3 4 5"}
@@ -33,7 +35,8 @@ degrade_flags() {  # $1 = degradation name, $2 = scans of the run
     blur) echo --blur-exposure 0.01 ;;
     bump) echo --bump-time "$(python3 -c "print($2 * 0.05)")" --bump-rotation 1.5 0 1.0 --bump-translation 0.06 0 0 ;;
     noise) echo --image-noise 6 --gain-jitter 0.3 ;;
-    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise)" >&2; exit 2 ;;
+    offset) echo --time-offset 0.008 ;;
+    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise offset)" >&2; exit 2 ;;
   esac
 }
 default_frames() { case "$1" in quadruped_*) echo 120 ;; car_rural) echo 100 ;; *) echo 150 ;; esac; }
@@ -85,6 +88,8 @@ try:
         T = [[float(q["refine_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
         truths = [d + "/truth.yaml"] + ([d + "/truth_after_bump.yaml"] if os.path.exists(d + "/truth_after_bump.yaml") else [])
         row["refined"] = min((err_of(T, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        if "refine_time_offset_ms" in q:
+            row["dt_ms"] = [float(q["refine_time_offset_ms"]), float(q.get("refine_time_offset_sigma_ms", -1))]
         row["halves_cm_deg"] = [100 * float(q.get("refine_subset_translation_m", -0.01)), float(q.get("refine_subset_rotation_deg", -1))]
         row["sigma_cm_deg"] = [100 * float(q.get("refine_sigma_%d" % i, -0.01)) for i in range(3)] + \
                               [math.degrees(float(q.get("refine_sigma_%d" % i, -1))) for i in range(3, 6)]
@@ -116,8 +121,9 @@ for r in rows:
     print("%-17s %4d %-6s %-13s %-22s | %s | %s | %5.1f" % (r["preset"], r["seed"], r.get("degrade", "none"), r.get("status", "?"),
           r.get("reason", r.get("error", ""))[:22], f6(r.get("err")), f6(r.get("init")), r.get("calibrate_s", -1)))
     if "refined" in r:
-        print("%-17s %4s %-6s %-36s | %s | sigma %s | halves %.1f cm %.2f deg" % ("", "", "", "  refined (confirmed or not)",
-              f6(r["refined"]), f6(r["sigma_cm_deg"]), r["halves_cm_deg"][0], r["halves_cm_deg"][1]))
+        print("%-17s %4s %-6s %-36s | %s | sigma %s | halves %.1f cm %.2f deg | dt %s ms" % ("", "", "", "  refined (confirmed or not)",
+              f6(r["refined"]), f6(r["sigma_cm_deg"]), r["halves_cm_deg"][0], r["halves_cm_deg"][1],
+              "%.2f +- %.2f" % tuple(r["dt_ms"]) if "dt_ms" in r else "-"))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))

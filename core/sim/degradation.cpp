@@ -18,6 +18,7 @@ std::string validate(const Degradation& d) {
     return "bump_rotation must be finite and below 0.5 rad";
   if (!d.bump_translation_m.allFinite() || d.bump_translation_m.norm() > 1.0)
     return "bump_translation must be finite and below 1 m";
+  if (!(std::abs(d.camera_time_offset_s) <= 0.1)) return "camera_time_offset_s must be in [-0.1, 0.1] s";
   if (!(d.extra_noise_sigma >= 0.0 && d.extra_noise_sigma <= 100.0)) return "extra_noise_sigma must be in [0, 100]";
   if (!(d.gain > 0.0 && d.gain <= 10.0)) return "gain must be in (0, 10]";
   if (!(d.gain_jitter >= 0.0 && d.gain_jitter < 1.0)) return "gain_jitter must be in [0, 1)";

@@ -9,6 +9,9 @@
 //  - a bumped sensor: from trajectory time `bump_time_s` on, the camera sits at
 //    T_lidar_camera * T_bump (T_bump = (exp(bump_rotation_rad), bump_translation_m), in the camera
 //    frame before the bump); the truth file then states both extrinsics;
+//  - a LiDAR-camera time offset: each image is exposed `camera_time_offset_s` after the stamp
+//    written for it (times.txt, the recording's frame stamps), as a camera whose clock or trigger
+//    is off; the calibrator has to estimate it (the refinement's 7th parameter);
 //  - image noise and exposure: extra Gaussian noise, a gain on linear light, and a per-frame gain
 //    drawn uniformly in [1 - gain_jitter, 1 + gain_jitter].
 #include "core/types.hpp"
@@ -27,6 +30,7 @@ struct Degradation {
   double bump_time_s = -1.0;   // < 0: no bump
   Vec3 bump_rotation_rad = Vec3::Zero();
   Vec3 bump_translation_m = Vec3::Zero();
+  double camera_time_offset_s = 0.0;  // images exposed at stamp + this (|offset| <= 0.1 s)
   double extra_noise_sigma = 0.0;  // grey levels (of 255), added to the camera's own noise
   double gain = 1.0;
   double gain_jitter = 0.0;
@@ -34,8 +38,9 @@ struct Degradation {
   bool drops() const { return drop_rate > 0.0 || drop_every > 0; }
   bool blurs() const { return exposure_s > 0.0; }
   bool bumps() const { return bump_time_s >= 0.0; }
+  bool offsets_time() const { return camera_time_offset_s != 0.0; }
   bool any() const {
-    return drops() || blurs() || bumps() || extra_noise_sigma > 0.0 || gain != 1.0 || gain_jitter > 0.0;
+    return drops() || blurs() || bumps() || offsets_time() || extra_noise_sigma > 0.0 || gain != 1.0 || gain_jitter > 0.0;
   }
 };
 

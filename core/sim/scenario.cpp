@@ -18,7 +18,8 @@ Isometry3 Scenario::T_camera_lidar_at(std::int64_t ns) const {
   return bumped_at(ns) ? bumped_T_camera_lidar(degradation, T_camera_lidar) : T_camera_lidar;
 }
 
-std::vector<Isometry3> Scenario::sim_T_camera_exposure(std::int64_t ns) const {
+std::vector<Isometry3> Scenario::sim_T_camera_exposure(std::int64_t stamp_ns) const {
+  const std::int64_t ns = stamp_ns + static_cast<std::int64_t>(std::llround(degradation.camera_time_offset_s * 1e9));
   if (!degradation.blurs()) return {sim_T_camera(ns)};
   // The camera's speed and turn rate at the stamp (central difference over 10 ms).
   constexpr std::int64_t h = 5'000'000;

@@ -49,7 +49,8 @@ struct Scenario {
   // The true extrinsic at `ns`: T_camera_lidar, or after a bump the bumped one.
   Isometry3 T_camera_lidar_at(std::int64_t ns) const;
   bool bumped_at(std::int64_t ns) const { return degradation.bumps() && seconds(ns) >= degradation.bump_time_s; }
-  // Camera poses (internal world) over the exposure of the frame stamped `ns` (one without blur).
+  // Camera poses (internal world) over the exposure of the frame stamped `ns` (one without blur),
+  // exposed at ns + degradation.camera_time_offset_s.
   std::vector<Isometry3> sim_T_camera_exposure(std::int64_t ns) const;
   // Output world frame (LiDAR frame at scan 0).
   Isometry3 T_world_lidar(std::int64_t ns) const { return T_origin.inverse() * sim_T_lidar(ns); }

@@ -224,3 +224,68 @@ TEST(RefineSim, PresetsTable) {
               wrong_converged);
   EXPECT_EQ(wrong_converged, 0);
 }
+
+namespace {
+// Signed offset (px) of occlusion edge points at the TRUE extrinsic from the ELSED segment they
+// lie on, measured towards the background (negative: inside the object), by silhouette side.
+struct SideOffsets {
+  double sum[3] = {0, 0, 0}, sum_m[3] = {0, 0, 0}, sum_depth[3] = {0, 0, 0};
+  int n[3] = {0, 0, 0};  // 0 = top, 1 = bottom, 2 = left/right
+};
+SideOffsets side_offsets(const CameraIntrinsics& K, const std::vector<refine::RefineKeyframe>& kfs, const Isometry3& T) {
+  SideOffsets o;
+  refine::RefineConfig cfg;
+  refine::ElsedDetector elsed(cfg.elsed, K.width, K.height);
+  refine::OcclusionEdgeExtractor ex(cfg.occlusion);
+  std::vector<refine::OcclusionEdgePoint> edges;
+  for (const auto& kf : kfs) {
+    const auto segs = elsed.detect(kf.image);
+    const int cell = ex.choose_cell_size(K, kf.points, T);
+    ex.extract(K, kf.points, T, edges, &kf.ground, cell);
+    for (const auto& e : edges) {
+      if (!e.tangent_valid) continue;
+      const Eigen::Vector2d p = e.pixel.cast<double>(), nb = e.normal.cast<double>();
+      double best = 4.0, best_d = 0;
+      for (const auto& s : segs) {
+        if (s.length() < cfg.min_segment_length_px) continue;
+        const Eigen::Vector2d a(s.x0, s.y0), b(s.x1, s.y1);
+        const Eigen::Vector2d d = (b - a).normalized();
+        if (std::abs(d.dot(e.tangent.cast<double>())) < std::cos(0.35)) continue;
+        const double along = (p - a).dot(d);
+        if (along < -3 || along > (b - a).norm() + 3) continue;
+        Eigen::Vector2d n(-d.y(), d.x());
+        if (n.dot(nb) < 0) n = -n;
+        const double dist = (p - a).dot(n);
+        if (std::abs(dist) < best) {
+          best = std::abs(dist);
+          best_d = dist;
+        }
+      }
+      if (best >= 4.0) continue;
+      const int side = nb.y() < -0.7 ? 0 : nb.y() > 0.7 ? 1 : std::abs(nb.x()) > 0.7 ? 2 : -1;
+      if (side < 0) continue;
+      o.sum[side] += best_d;
+      o.sum_m[side] += best_d * e.depth / (side == 2 ? K.fx : K.fy);
+      o.sum_depth[side] += e.depth;
+      ++o.n[side];
+    }
+  }
+  return o;
+}
+}  // namespace
+
+TEST(RefineSim, SilhouetteOffsetBySide) {
+  if (std::getenv("GALIBR_REFINE_DIAG") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_DIAG=1 to run";
+  for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
+    for (std::uint64_t seed : {1, 2}) {
+      const bool car = std::string(preset).rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, car ? 0.05 : 0.15);
+      const SideOffsets o = side_offsets(sk.scenario->camera.intrinsics, sk.keyframes, sk.scenario->T_camera_lidar);
+      const char* names[3] = {"top", "bottom", "left/right"};
+      for (int s = 0; s < 3; ++s)
+        std::printf("[silhouette %s %d] %-10s n %5d  mean offset %+.2f px  %+.2f cm  depth %.1f m\n", preset,
+                    static_cast<int>(seed), names[s], o.n[s], o.n[s] ? o.sum[s] / o.n[s] : 0.0,
+                    o.n[s] ? 100 * o.sum_m[s] / o.n[s] : 0.0, o.n[s] ? o.sum_depth[s] / o.n[s] : 0.0);
+    }
+  }
+}

@@ -189,6 +189,22 @@ TEST(SimDegradation, ExtraNoiseAndGainShowInThePixels) {
   EXPECT_DOUBLE_EQ(frame_gain(Degradation{}, 3, 0, 4), 1.0);
 }
 
+TEST(SimDegradation, TimeOffsetExposesImagesAfterTheirStamps) {
+  const SimPreset p = make_preset("car_urban");
+  Degradation d;
+  d.camera_time_offset_s = 0.008;
+  const auto s = make_scenario(p, 2, 10, d), clean = make_scenario(p, 2, 10);
+  ASSERT_EQ(s->image_stamps_ns, clean->image_stamps_ns);  // the written stamps do not move
+  const std::int64_t ns = s->image_stamps_ns[4];
+  const auto poses = s->sim_T_camera_exposure(ns);
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_TRUE(poses[0].isApprox(s->sim_T_camera(ns + 8'000'000), 1e-12));
+  // At car speed 8 ms is centimetres: the exposed pose is not the one at the stamp.
+  EXPECT_GT((poses[0].translation() - s->sim_T_camera(ns).translation()).norm(), 0.03);
+  d.camera_time_offset_s = 0.5;
+  EXPECT_NE(validate(d).find("camera_time_offset_s"), std::string::npos);
+}
+
 TEST(SimDegradation, InvalidOptionsAreRefusedByName) {
   Degradation d;
   d.drop_rate = 1.5;

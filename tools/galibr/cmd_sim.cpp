@@ -59,6 +59,9 @@ const bool registered = galibr::tools::register_command(
            ->expected(3);
        app.add_option("--bump-translation", *bump_trans, "bump translation in the camera frame, metres (x y z)")
            ->expected(3);
+       app.add_option("--time-offset", d.camera_time_offset_s,
+                      "degrade: each image is exposed this long (s) after its written stamp (LiDAR-camera offset)")
+           ->capture_default_str();
        app.add_option("--image-noise", d.extra_noise_sigma, "degrade: extra image noise sigma (grey levels)")
            ->capture_default_str();
        app.add_option("--gain", d.gain, "degrade: exposure gain on linear light")->capture_default_str();

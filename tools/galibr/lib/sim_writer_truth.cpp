@@ -53,6 +53,9 @@ std::string degradation_yaml(const sim::Scenario& s) {
   y += "  kitti_images_dropped: [" + dropped + "]   # no image_2 file; camera_poses.txt keeps their lines\n";
   std::snprintf(buf, sizeof buf, "  exposure_s: %.6f\n  exposure_samples: %d\n", d.exposure_s, d.exposure_samples);
   y += buf;
+  std::snprintf(buf, sizeof buf, "  camera_time_offset_s: %.6f   # images exposed this long after their stamps (camera poses files: at the stamps)\n",
+                d.camera_time_offset_s);
+  y += buf;
   std::snprintf(buf, sizeof buf, "  extra_noise_sigma: %.3f\n  gain: %.4f\n  gain_jitter: %.4f\n", d.extra_noise_sigma,
                 d.gain, d.gain_jitter);
   y += buf;
