@@ -514,22 +514,32 @@ struct Calibrator::Impl {
     if (result.status == CalibrationStatus::kConverged && !r.time_offset_estimated) check_time_offset_confound();
   }
 
-  // LiDAR velocity at t in the LiDAR frame at t (central difference over +-50 ms of odometry).
+  // The interval [a, b] of odometry around t for a motion estimate: +-50 ms, clipped to the LiDAR's
+  // time span (keyframes near either end), at least 20 ms long.
+  bool motion_interval(std::int64_t t, std::int64_t* a, std::int64_t* b) const {
+    constexpr std::int64_t kHalf = 50'000'000, kMin = 20'000'000;
+    if (samples.empty()) return false;
+    *a = std::max(t - kHalf, samples.front().stamp_ns);
+    *b = std::min(t + kHalf, samples.back().stamp_ns);
+    return *b - *a >= kMin && t >= *a && t <= *b;
+  }
+  // LiDAR velocity at t in the LiDAR frame at t (difference over motion_interval of odometry).
   bool lidar_velocity(std::int64_t t, Vec3* v) const {
-    constexpr std::int64_t kHalf = 50'000'000;
+    std::int64_t ta, tb;
     Isometry3 A, B, C;
     std::size_t n;
-    if (!lidar_pose(t - kHalf, &A, &n) || !lidar_pose(t + kHalf, &B, &n) || !lidar_pose(t, &C, &n)) return false;
-    *v = C.linear().transpose() * (B.translation() - A.translation()) / (2 * 1e-9 * static_cast<double>(kHalf));
+    if (!motion_interval(t, &ta, &tb) || !lidar_pose(ta, &A, &n) || !lidar_pose(tb, &B, &n) || !lidar_pose(t, &C, &n))
+      return false;
+    *v = C.linear().transpose() * (B.translation() - A.translation()) / (1e-9 * static_cast<double>(tb - ta));
     return true;
   }
-  // LiDAR angular velocity at t in the LiDAR frame (central difference over +-50 ms of odometry).
+  // LiDAR angular velocity at t in the LiDAR frame (same interval).
   bool lidar_angular_velocity(std::int64_t t, Vec3* w) const {
-    constexpr std::int64_t kHalf = 50'000'000;
+    std::int64_t ta, tb;
     Isometry3 A, B;
     std::size_t n;
-    if (!lidar_pose(t - kHalf, &A, &n) || !lidar_pose(t + kHalf, &B, &n)) return false;
-    *w = geometry::so3_log(A.linear().transpose() * B.linear()) / (2 * 1e-9 * static_cast<double>(kHalf));
+    if (!motion_interval(t, &ta, &tb) || !lidar_pose(ta, &A, &n) || !lidar_pose(tb, &B, &n)) return false;
+    *w = geometry::so3_log(A.linear().transpose() * B.linear()) / (1e-9 * static_cast<double>(tb - ta));
     return true;
   }
 

@@ -279,7 +279,8 @@ TEST(RefineSim, SilhouetteOffsetBySide) {
   for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
     for (std::uint64_t seed : {1, 2}) {
       const bool car = std::string(preset).rfind("car", 0) == 0;
-      const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, car ? 0.05 : 0.15);
+      const char* half = std::getenv("GALIBR_REFINE_DIAG_HALF_S");  // accumulation half window
+      const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, half ? std::atof(half) : car ? 0.05 : 0.15);
       const SideOffsets o = side_offsets(sk.scenario->camera.intrinsics, sk.keyframes, sk.scenario->T_camera_lidar);
       const char* names[3] = {"top", "bottom", "left/right"};
       for (int s = 0; s < 3; ++s)
