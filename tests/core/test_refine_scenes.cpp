@@ -235,6 +235,7 @@ struct SideOffsets {
 SideOffsets side_offsets(const CameraIntrinsics& K, const std::vector<refine::RefineKeyframe>& kfs, const Isometry3& T) {
   SideOffsets o;
   refine::RefineConfig cfg;
+  if (const char* c = std::getenv("GALIBR_REFINE_DIAG_BIAS_CELL")) cfg.occlusion.max_bias_cell_px = std::atoi(c);
   refine::ElsedDetector elsed(cfg.elsed, K.width, K.height);
   refine::OcclusionEdgeExtractor ex(cfg.occlusion);
   std::vector<refine::OcclusionEdgePoint> edges;
@@ -274,6 +275,10 @@ SideOffsets side_offsets(const CameraIntrinsics& K, const std::vector<refine::Re
 }
 }  // namespace
 
+// Diagnostic for the camera-y bias (issue 5): how far occlusion edge points at the TRUE extrinsic sit
+// from their image segments, per silhouette side. Heavy (~1 min): GALIBR_REFINE_DIAG=1;
+// GALIBR_REFINE_DIAG_HALF_S sets the accumulation half window (default 0.05 s cars, 0.15 s others),
+// GALIBR_REFINE_DIAG_BIAS_CELL the occlusion config's max_bias_cell_px.
 TEST(RefineSim, SilhouetteOffsetBySide) {
   if (std::getenv("GALIBR_REFINE_DIAG") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_DIAG=1 to run";
   for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
@@ -283,10 +288,14 @@ TEST(RefineSim, SilhouetteOffsetBySide) {
       const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, half ? std::atof(half) : car ? 0.05 : 0.15);
       const SideOffsets o = side_offsets(sk.scenario->camera.intrinsics, sk.keyframes, sk.scenario->T_camera_lidar);
       const char* names[3] = {"top", "bottom", "left/right"};
-      for (int s = 0; s < 3; ++s)
+      for (int s = 0; s < 3; ++s) {
         std::printf("[silhouette %s %d] %-10s n %5d  mean offset %+.2f px  %+.2f cm  depth %.1f m\n", preset,
                     static_cast<int>(seed), names[s], o.n[s], o.n[s] ? o.sum[s] / o.n[s] : 0.0,
                     o.n[s] ? 100 * o.sum_m[s] / o.n[s] : 0.0, o.n[s] ? o.sum_depth[s] / o.n[s] : 0.0);
+        // At the truth the silhouettes lie on the image edges within a sample spacing on average
+        // (a timing or projection defect shows as several px); sides with few points say little.
+        if (o.n[s] >= 50) EXPECT_LT(std::abs(o.sum[s] / o.n[s]), 2.0) << preset << " " << seed << " " << names[s];
+      }
     }
   }
 }

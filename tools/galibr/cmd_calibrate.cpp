@@ -63,11 +63,12 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
 }
 
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
-        int max_frames, int progress_every, const std::string& vo, bool online) {
+        int max_frames, int progress_every, const std::string& vo, bool online, bool halves_from_solution) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
   cfg.pipeline.conclude_online = online;
+  cfg.refine.subset_start_from_solution = halves_from_solution;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
   std::size_t nf = seq->info().frame_count;
@@ -138,6 +139,9 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
                p.keyframes, t_lidar, t_camera, t_step + t_finish - t_refine, t_refine);
   std::fprintf(stderr, "calibrate: CPU time: lidar %.2f s, camera %.2f s, gp-init %.2f s, refinement %.2f s\n", c_lidar,
                c_camera, c_step + c_finish - c_refine, c_refine);
+  if (r.quality.count("refine_time_offset_ms") != 0)
+    std::fprintf(stderr, "calibrate: LiDAR-camera time offset (refined, points at image stamp + dt): %.2f +- %.2f ms\n",
+                 r.quality["refine_time_offset_ms"], r.quality["refine_time_offset_sigma_ms"]);
   if (!overlay.empty()) write_overlay(*seq, r, overlay);
   if (!vo.empty()) galibr::tools::write_camera_trajectory(cal.camera_trajectory(), vo);
   return r.status == galibr::CalibrationStatus::kFailed ? 1 : 0;
@@ -153,6 +157,7 @@ const bool registered = galibr::tools::register_command(
        auto every = std::make_shared<int>(50);
        auto vo = std::make_shared<std::string>();
        auto online = std::make_shared<bool>(false);
+       auto halves = std::make_shared<bool>(false);
        app.add_option("dataset", *dataset, "Sequence folder")->required();
        app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
        app.add_option("-o,--output", *out, "Result YAML");
@@ -162,7 +167,10 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--vo", *vo, "Also write the metric camera keyframe trajectory (KITTI pose format)");
        app.add_flag("--online", *online,
                     "Conclude as galibrd does: as soon as GP-init holds and enough refinement keyframes are held");
-       return [=] { return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online); };
+       app.add_flag("--halves-from-solution", *halves,
+                    "Refinement stability check: start the two keyframe halves around the full solution "
+                    "(displaced +-4 cm / 0.2 deg), not around GP-init");
+       return [=] { return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves); };
      }});
 
 }  // namespace
