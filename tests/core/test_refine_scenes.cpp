@@ -294,7 +294,9 @@ TEST(RefineSim, SilhouetteOffsetBySide) {
                     o.n[s] ? 100 * o.sum_m[s] / o.n[s] : 0.0, o.n[s] ? o.sum_depth[s] / o.n[s] : 0.0);
         // At the truth the silhouettes lie on the image edges within a sample spacing on average
         // (a timing or projection defect shows as several px); sides with few points say little.
-        if (o.n[s] >= 50) EXPECT_LT(std::abs(o.sum[s] / o.n[s]), 2.0) << preset << " " << seed << " " << names[s];
+        if (o.n[s] >= 50) {
+          EXPECT_LT(std::abs(o.sum[s] / o.n[s]), 2.0) << preset << " " << seed << " " << names[s];
+        }
       }
     }
   }
