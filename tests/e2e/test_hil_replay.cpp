@@ -187,7 +187,9 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   // The daemon stops once it has concluded (--exit-when-done): it may not see the last scans.
   EXPECT_LE(scans + scans_dropped, 120u);
   EXPECT_EQ(scans_dropped, 0u);
-  EXPECT_EQ(processed, scans);
+  // Scans still queued for the front end when the daemon stopped after concluding are neither
+  // processed nor dropped; what the calibrator used is checked against the offline run below.
+  EXPECT_LE(processed, scans);
   EXPECT_EQ(samples_dropped, 0u);
   EXPECT_EQ(frames_dropped, 0u);
   ASSERT_TRUE(fs::exists(tmp / "can.log")) << daemon_log;
@@ -234,7 +236,7 @@ TEST(HilReplay, SimulatorRecordingReplayedIntoGalibrdReachesTheOfflineResult) {
   unsigned long offline_scans = 120;
   if (const auto at = offline_log.find("concluded online after "); at != std::string::npos)
     std::sscanf(offline_log.c_str() + at, "concluded online after %lu", &offline_scans);
-  EXPECT_GE(scans, offline_scans) << "the daemon concluded on less data than the offline run";
+  EXPECT_GE(processed, offline_scans) << "the daemon concluded on less data than the offline run";
   const YAML::Node off = YAML::LoadFile((tmp / "offline.yaml").string());
   const std::string status = off["status"].as<std::string>();
   const int expected_state = status == "converged" ? 4 : status == "not_converged" ? 5 : 6;
