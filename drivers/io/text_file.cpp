@@ -45,8 +45,9 @@ void read_file_into(const std::filesystem::path& path, std::vector<std::uint8_t>
 }
 
 std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path) {
-  const std::string s = read_text_file(path);
-  return std::vector<std::uint8_t>(s.begin(), s.end());
+  std::vector<std::uint8_t> bytes;
+  read_file_into(path, bytes);
+  return bytes;
 }
 
 void for_each_text_line(const std::filesystem::path& path,

@@ -33,7 +33,9 @@ void BM_ReadKittiVelodyne(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadKittiVelodyne)->Unit(benchmark::kMillisecond);
 
-void BM_ReadKittiImage(benchmark::State& state) {
+// One image_02 PNG per iteration through `read` (a cv::Mat from a path), cycling through the drive.
+template <typename Read>
+void read_kitti_images(benchmark::State& state, Read read) {
   const auto files = galibr::drivers::list_files(kDrive / "image_02" / "data", {".png"});
   if (files.empty()) {
     state.SkipWithError("shared KITTI drive not found");
@@ -41,24 +43,19 @@ void BM_ReadKittiImage(benchmark::State& state) {
   }
   std::size_t i = 0;
   for (auto _ : state) {
-    const cv::Mat img = galibr::drivers::read_image_file(files[i++ % files.size()]);
+    const cv::Mat img = read(files[i++ % files.size()]);
     benchmark::DoNotOptimize(img.data);
   }
+}
+
+void BM_ReadKittiImage(benchmark::State& state) {
+  read_kitti_images(state, [](const fs::path& f) { return galibr::drivers::read_image_file(f); });
 }
 BENCHMARK(BM_ReadKittiImage)->Unit(benchmark::kMillisecond);
 
 // The same files through OpenCV's PNG decoder (libpng + zlib), for the ratio to ours.
 void BM_ReadKittiImageOpenCv(benchmark::State& state) {
-  const auto files = galibr::drivers::list_files(kDrive / "image_02" / "data", {".png"});
-  if (files.empty()) {
-    state.SkipWithError("shared KITTI drive not found");
-    return;
-  }
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const cv::Mat img = cv::imread(files[i++ % files.size()].string(), cv::IMREAD_UNCHANGED);
-    benchmark::DoNotOptimize(img.data);
-  }
+  read_kitti_images(state, [](const fs::path& f) { return cv::imread(f.string(), cv::IMREAD_UNCHANGED); });
 }
 BENCHMARK(BM_ReadKittiImageOpenCv)->Unit(benchmark::kMillisecond);
 

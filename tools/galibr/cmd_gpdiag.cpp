@@ -15,6 +15,7 @@
 #include "core/sim/scenario.hpp"
 #include "drivers/dataset.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/feed_sequence.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -46,18 +47,7 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   cfg.ground_corridor.enabled = corridor > 0;
   if (corridor > 0) cfg.ground_corridor.half_width_m = corridor;
   galibr::Calibrator cal(cfg, seq->intrinsics());
-  const std::size_t ns = seq->info().lidar_count, nf = seq->info().frame_count;
-  std::size_t si = 0, fi = 0;
-  while (si < ns || fi < nf) {
-    const bool take_scan = si < ns && (fi >= nf || seq->lidar_stamp_ns(si) <= seq->frame_stamp_ns(fi));
-    if (take_scan) {
-      if (fi >= nf) break;
-      cal.add_scan(seq->lidar(si++));
-    } else {
-      cal.add_frame(seq->frame(fi++));
-    }
-    cal.step();
-  }
+  galibr::tools::feed_sequence(*seq, cal);
   const galibr::CalibrationResult res = cal.finish();
   const auto& kfs = cal.gp_keyframes();
   const galibr::gpinit::InitialExtrinsic gp = galibr::gpinit::solve_initial_extrinsic(kfs, cfg.initial_extrinsic);

@@ -6,6 +6,7 @@
 #include "core/pipeline/calibrator.hpp"
 #include "drivers/dataset.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/feed_sequence.hpp"
 #include "tools/galibr/lib/trajectory_writer.hpp"
 
 #include <algorithm>
@@ -21,20 +22,7 @@ int run(const std::string& dataset, const std::string& out, int max_frames) {
   galibr::CalibratorConfig cfg;
   cfg.stop_after = "gp-init";
   galibr::Calibrator cal(cfg, seq->intrinsics());
-  const std::size_t ns = seq->info().lidar_count;
-  std::size_t nf = seq->info().frame_count;
-  if (max_frames > 0) nf = std::min<std::size_t>(nf, static_cast<std::size_t>(max_frames));
-  std::size_t si = 0, fi = 0;
-  while (si < ns || fi < nf) {
-    const bool take_scan = si < ns && (fi >= nf || seq->lidar_stamp_ns(si) <= seq->frame_stamp_ns(fi));
-    if (take_scan) {
-      if (fi >= nf) break;
-      cal.add_scan(seq->lidar(si++));
-    } else {
-      cal.add_frame(seq->frame(fi++));
-    }
-    cal.step();
-  }
+  galibr::tools::feed_sequence(*seq, cal, max_frames > 0 ? static_cast<std::size_t>(max_frames) : 0);
   cal.finish();
   const auto traj = cal.camera_trajectory();
   galibr::tools::write_camera_trajectory(traj, out);
