@@ -523,11 +523,9 @@ struct Calibrator::Impl {
       k.has_motion = lidar_velocity(c.stamp_ns, &k.velocity) && lidar_angular_velocity(c.stamp_ns, &k.angular_velocity);
       kfs.push_back(std::move(k));
     }
-    refine::RefineConfig rc = cfg.refine;
-    rc.time_offset_sigma_s = cfg.pipeline.time_offset_sigma_s;
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const refine::RefineResult r = refine::refine_extrinsic(rc, intrinsics, kfs, result.T_camera_lidar_init);
+    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);
@@ -576,7 +574,7 @@ struct Calibrator::Impl {
       Vec3 v;
       if (lidar_velocity(c.stamp_ns, &v)) v_camera.push_back(result.T_camera_lidar.linear() * v);
     }
-    const auto s_t = refine::time_offset_translation_sigma(v_camera, cfg.pipeline.time_offset_sigma_s);
+    const auto s_t = refine::time_offset_translation_sigma(v_camera, cfg.refine.time_offset_sigma_s);
     const char* axes[3] = {"x", "y", "z"};
     std::string bad;
     for (int i = 0; i < 3; ++i) {
@@ -590,7 +588,7 @@ struct Calibrator::Impl {
     result.status = CalibrationStatus::kNotConverged;
     result.reason_code = ReasonCode::kDegenerateDirection;
     result.reason = "edge refinement not converged: translation confounded with the LiDAR-camera time offset (+-" +
-                    std::to_string(1000 * cfg.pipeline.time_offset_sigma_s) + " ms at the rig's speed): sigma " + bad;
+                    std::to_string(1000 * cfg.refine.time_offset_sigma_s) + " ms at the rig's speed): sigma " + bad;
     result.T_camera_lidar = result.T_camera_lidar_init;  // as for any unconfirmed refinement
     result.sigma = gp.sigma;
     result.translation_source = gp.translation_source;

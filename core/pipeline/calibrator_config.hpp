@@ -40,10 +40,7 @@ struct CalibratorPipelineConfig {
   int max_refine_keyframes = 16;
   double refine_accumulate_s = 0.3;  // accumulate non-ground scans within ± this of the image
   int refine_points_per_scan = 20000;
-  // How well the LiDAR-camera time offset is known (s). The refined translation cannot be better than
-  // the rig's speed times this (core/refine/time_offset_confound.hpp); 5 ms is the daemon's clock-offset
-  // jitter bound (daemon.time_sync.max_offset_jitter_ms).
-  double time_offset_sigma_s = 0.005;
+  // How well the LiDAR-camera time offset is known: refine.time_offset_sigma_s (one value for both).
   // Online use (galibrd, `galibr calibrate --online`): data never ends, so conclude as soon as
   // GP-init holds (both ground windows), online_refine_keyframes refinement keyframes are held and
   // the LiDAR has travelled online_min_travel_m (the held keyframes are spread over the whole

@@ -74,11 +74,14 @@ struct RefineConfig {
   // Sigma per axis is at least half the halves' disagreement on that axis (see refine_extrinsic).
   bool subset_sigma_floor = true;
   // The LiDAR-camera time offset dt (s) is a 7th parameter with a Gaussian prior N(0, sigma^2)
-  // whenever every keyframe has its motion (RefineKeyframe::has_motion) and sigma > 0; the
-  // calibrator sets it from CalibratorPipelineConfig::time_offset_sigma_s. The translation sigma is
-  // then the marginal with dt free: along a constant straight motion it stays ~ speed * sigma (the
-  // edges cannot tell a lever arm from a time offset there); speed changes and turns separate them.
-  double time_offset_sigma_s = 0.0;
+  // whenever every keyframe has its motion (RefineKeyframe::has_motion) and sigma > 0 (0 = dt fixed
+  // at 0). sigma is how well the rig's LiDAR-camera time offset is known: 5 ms is the daemon's
+  // clock-offset jitter bound (daemon.time_sync.max_offset_jitter_ms). The translation sigma is then
+  // the marginal with dt free: along a constant straight motion it stays ~ speed * sigma (the edges
+  // cannot tell a lever arm from a time offset there); speed changes and turns separate them. When
+  // dt cannot be estimated, the calibrator bounds the translation by speed * sigma instead
+  // (core/refine/time_offset_confound.hpp).
+  double time_offset_sigma_s = 0.005;
   // In the LM cost the prior is weighted as (prior_px / sigma)^2 * dt^2 / 2 against the residuals
   // (px^2): prior_px is the pixel noise the prior is scaled to. The reported sigma uses the
   // residuals' own scale and the cluster sandwich (see uncertainty()).
