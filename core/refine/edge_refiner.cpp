@@ -554,7 +554,7 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   for (std::size_t i = 0; i < keyframes.size(); ++i) P.kf_ids.push_back(static_cast<int>(i));
   // The time offset is estimated when its prior is configured and every keyframe has its motion
   // (a keyframe without would be read as standing still: its points not shifted by dt).
-  P.estimate_dt = config.time_offset_sigma_s > 0 &&
+  P.estimate_dt = config.estimate_time_offset && config.time_offset_sigma_s > 0 &&
                   std::all_of(keyframes.begin(), keyframes.end(), [](const RefineKeyframe& k) { return k.has_motion; });
   if (P.estimate_dt)
     P.prior_lambda = config.time_offset_prior_px * config.time_offset_prior_px /

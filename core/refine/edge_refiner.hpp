@@ -82,6 +82,12 @@ struct RefineConfig {
   // dt cannot be estimated, the calibrator bounds the translation by speed * sigma instead
   // (core/refine/time_offset_confound.hpp).
   double time_offset_sigma_s = 0.005;
+  // Whether dt is estimated at all (else held at 0 and the calibrator bounds the translation by
+  // speed * time_offset_sigma_s). Off by default: on the simulator, whose true offset is 0, the
+  // estimate came out at -5...+16 ms and absorbed other model errors; on car_urban seed 1 (60 scans)
+  // it gave dt 15.5 +- 1.8 ms and a translation 7 cm off that both halves shared, reported as
+  // converged. It stays off until its bias is understood.
+  bool estimate_time_offset = false;
   // In the LM cost the prior is weighted as (prior_px / sigma)^2 * dt^2 / 2 against the residuals
   // (px^2): prior_px is the pixel noise the prior is scaled to. The reported sigma uses the
   // residuals' own scale and the cluster sandwich (see uncertainty()).

@@ -339,6 +339,7 @@ TEST(Refine, TimeOffsetIsRecoveredWhenTheMotionVaries) {
   const Isometry3 T0 = perturb(T_true, Vec3(0.05, -0.04, 0.05), Vec3(deg2rad(0.8), deg2rad(-0.6), deg2rad(0.5)));
   RefineConfig cfg;
   cfg.time_offset_sigma_s = 0.005;
+  cfg.estimate_time_offset = true;
   const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   ASSERT_TRUE(r.time_offset_estimated);
   ASSERT_GT(r.time_offset_sigma_s, 0);
@@ -372,6 +373,7 @@ TEST(Refine, ConstantStraightMotionLeavesTheForwardSigmaAtSpeedTimesTimeOffsetSi
   const Isometry3 T0 = perturb(T_true, Vec3(0.03, -0.02, 0.03), Vec3(deg2rad(0.5), deg2rad(-0.4), deg2rad(0.3)));
   RefineConfig cfg;
   cfg.time_offset_sigma_s = 0.005;
+  cfg.estimate_time_offset = true;
   const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   ASSERT_TRUE(r.time_offset_estimated);
   std::printf("straight drive: sigma x y z %.2f %.2f %.2f cm, dt %.2f +- %.2f ms; %s\n", 100 * r.sigma[0],
