@@ -327,6 +327,21 @@ std::vector<RefineKeyframe> moving_box_scene(const CameraIntrinsics& K, const Is
   return kfs;
 }
 
+// The refinement with the time offset as a 7th parameter (prior sigma 5 ms); it is off by default
+// (RefineConfig::estimate_time_offset), and `without` is the same config with it off.
+namespace {
+RefineConfig with_time_offset() {
+  RefineConfig c;
+  c.time_offset_sigma_s = 0.005;
+  c.estimate_time_offset = true;
+  return c;
+}
+RefineConfig without_time_offset(RefineConfig c) {
+  c.estimate_time_offset = false;
+  return c;
+}
+}  // namespace
+
 TEST(Refine, TimeOffsetIsRecoveredWhenTheMotionVaries) {
   // Speeds 2-8 m/s forward, some sideways, turns of +-0.3 rad/s: the shift dt * v differs per
   // keyframe, so dt separates from the lever arm.
@@ -337,9 +352,7 @@ TEST(Refine, TimeOffsetIsRecoveredWhenTheMotionVaries) {
   const std::vector<Vec3> w{{0, 0.3, 0}, {0, -0.2, 0}, {0, 0, 0}, {0, 0.1, 0}};
   const auto kfs = moving_box_scene(K, T_true, 8, 7, dt_true, v, w);
   const Isometry3 T0 = perturb(T_true, Vec3(0.05, -0.04, 0.05), Vec3(deg2rad(0.8), deg2rad(-0.6), deg2rad(0.5)));
-  RefineConfig cfg;
-  cfg.time_offset_sigma_s = 0.005;
-  cfg.estimate_time_offset = true;
+  const RefineConfig cfg = with_time_offset();
   const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   ASSERT_TRUE(r.time_offset_estimated);
   ASSERT_GT(r.time_offset_sigma_s, 0);
@@ -355,9 +368,7 @@ TEST(Refine, TimeOffsetIsRecoveredWhenTheMotionVaries) {
     EXPECT_LT(rad2deg(std::abs(e.rpy[i])), 0.1) << "axis " << i;
   }
   // Without the 7th parameter the same data leave a bias of dt * v (several cm) in the translation.
-  RefineConfig fixed = cfg;
-  fixed.time_offset_sigma_s = 0;
-  const RefineResult f = refine_extrinsic(fixed, K, kfs, T0);
+  const RefineResult f = refine_extrinsic(without_time_offset(cfg), K, kfs, T0);
   EXPECT_FALSE(f.time_offset_estimated);
   const auto ef = geometry::extrinsic_error(f.T_camera_lidar, T_true);
   EXPECT_GT(ef.translation.norm(), 2 * e.translation.norm());
@@ -371,9 +382,7 @@ TEST(Refine, ConstantStraightMotionLeavesTheForwardSigmaAtSpeedTimesTimeOffsetSi
   const double speed = 7.5;
   const auto kfs = moving_box_scene(K, T_true, 8, 7, 0.0, {Vec3(0, 0, speed)}, {Vec3::Zero()});
   const Isometry3 T0 = perturb(T_true, Vec3(0.03, -0.02, 0.03), Vec3(deg2rad(0.5), deg2rad(-0.4), deg2rad(0.3)));
-  RefineConfig cfg;
-  cfg.time_offset_sigma_s = 0.005;
-  cfg.estimate_time_offset = true;
+  const RefineConfig cfg = with_time_offset();
   const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   ASSERT_TRUE(r.time_offset_estimated);
   std::printf("straight drive: sigma x y z %.2f %.2f %.2f cm, dt %.2f +- %.2f ms; %s\n", 100 * r.sigma[0],
@@ -383,9 +392,7 @@ TEST(Refine, ConstantStraightMotionLeavesTheForwardSigmaAtSpeedTimesTimeOffsetSi
   EXPECT_LT(r.sigma[0], 0.01);  // across the motion the edges still decide
   EXPECT_NE(r.status, CalibrationStatus::kConverged);
   // The same keyframes without the 7th parameter: the forward sigma is the edges' alone.
-  RefineConfig fixed = cfg;
-  fixed.time_offset_sigma_s = 0;
-  EXPECT_LT(refine_extrinsic(fixed, K, kfs, T0).sigma[2], 0.5 * r.sigma[2]);
+  EXPECT_LT(refine_extrinsic(without_time_offset(cfg), K, kfs, T0).sigma[2], 0.5 * r.sigma[2]);
 }
 
 TEST(QualityGates, EachGateRejects) {
