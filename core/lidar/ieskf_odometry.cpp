@@ -43,6 +43,7 @@ IeskfOdometry::IeskfOdometry(const OdometryConfig& config)
   first_deskewed_.reserve(config_.max_scan_points);
   source_.reserve(config_.max_scan_points);
   matches_.resize(config_.max_source_points);
+  residual_scratch_.reserve(config_.max_source_points);
   reset();
 }
 
@@ -65,7 +66,7 @@ std::size_t IeskfOdometry::memory_bytes() const {
          tau_.capacity() * sizeof(float) + index_.capacity() * sizeof(std::uint32_t) +
          deskewed_.capacity() * sizeof(Eigen::Vector3f) + source_.capacity() * sizeof(std::uint32_t) +
          insert_.capacity() * sizeof(std::uint32_t) + range_scratch_.capacity() * sizeof(float) +
-         matches_.capacity() * sizeof(Match) +
+         matches_.capacity() * sizeof(Match) + residual_scratch_.capacity() * sizeof(float) +
          (first_raw_.capacity() + first_deskewed_.capacity()) * sizeof(Eigen::Vector3f) +
          first_tau_.capacity() * sizeof(float);
 }
@@ -243,7 +244,7 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
   double wsum = 0, r2sum = 0;
   const Eigen::Matrix3f Rf = R.cast<float>();
   const Eigen::Vector3f pf = p.cast<float>();
-  const double c2 = config_.robust_scale * config_.robust_scale;
+  const double c2 = robust_c_ * robust_c_;
   for (std::size_t s = 0; s < source_.size(); ++s) {
     const Match& m = matches_[s];
     if (!m.valid) continue;
@@ -265,6 +266,25 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
   }
   A = A.selfadjointView<Eigen::Upper>();
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
+}
+
+double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
+                                     const Eigen::Vector3f& w) {
+  if (!config_.adaptive_robust_scale) return config_.robust_scale;
+  residual_scratch_.clear();
+  const Eigen::Matrix3f Rf = R.cast<float>();
+  const Eigen::Vector3f pf = p.cast<float>();
+  for (std::size_t s = 0; s < source_.size(); ++s) {
+    const Match& m = matches_[s];
+    if (!m.valid) continue;
+    const std::uint32_t i = source_[s];
+    const Eigen::Vector3f q = Rf * deskew_point(raw_[i], tau_[i], v_body, w) + pf;
+    residual_scratch_.push_back(std::abs(m.normal.dot(q) + m.d));
+  }
+  if (residual_scratch_.empty()) return config_.robust_scale;
+  auto mid = residual_scratch_.begin() + static_cast<std::ptrdiff_t>(residual_scratch_.size() / 2);
+  std::nth_element(residual_scratch_.begin(), mid, residual_scratch_.end());
+  return std::max(config_.robust_scale, 2.385 * 1.4826 * static_cast<double>(*mid));
 }
 
 int IeskfOdometry::analyse_degeneracy(const Mat6& A, double L) {
@@ -337,9 +357,12 @@ void IeskfOdometry::update() {
   for (int it = 0; it < max_it; ++it) {
     fresh = false;
     if (need_assoc) {
-      v_body = (R_.transpose() * v_).cast<float>();
-      wf = w_.cast<float>();
+      if (config_.deskew) {
+        v_body = (R_.transpose() * v_).cast<float>();
+        wf = w_.cast<float>();
+      }
       result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
+      robust_c_ = residual_scale(R_, p_, v_body, wf);
       ++associations;
       need_assoc = false;
       fresh = true;
@@ -460,8 +483,8 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
       const Vec3 p0 = p_, v0 = v_, w0 = w_;
       const Mat12 P0 = P_;
       for (int pass = 0; pass < 3; ++pass) {
-        const Eigen::Vector3f vb = v_.cast<float>();  // world = first LiDAR frame
-        const Eigen::Vector3f wf = w_.cast<float>();
+        const Eigen::Vector3f vb = config_.deskew ? Eigen::Vector3f(v_.cast<float>()) : Eigen::Vector3f::Zero();  // world = first LiDAR frame
+        const Eigen::Vector3f wf = config_.deskew ? Eigen::Vector3f(w_.cast<float>()) : Eigen::Vector3f::Zero();
         first_deskewed_.resize(first_raw_.size());
         deskew(first_raw_.data(), first_tau_.data(), first_raw_.size(), vb, wf, first_deskewed_.data());
         map_.clear(voxel_);
@@ -492,8 +515,9 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
 
   // Deskew the whole cloud with the final twist.
   deskewed_.resize(raw_.size());
-  deskew(raw_.data(), tau_.data(), raw_.size(), (R_.transpose() * v_).cast<float>(), w_.cast<float>(),
-         deskewed_.data());
+  const Eigen::Vector3f v_final = config_.deskew ? Eigen::Vector3f((R_.transpose() * v_).cast<float>()) : Eigen::Vector3f::Zero();
+  const Eigen::Vector3f w_final = config_.deskew ? Eigen::Vector3f(w_.cast<float>()) : Eigen::Vector3f::Zero();
+  deskew(raw_.data(), tau_.data(), raw_.size(), v_final, w_final, deskewed_.data());
   insert_map();
 
   last_stamp_ns_ = result_.stamp_ns;

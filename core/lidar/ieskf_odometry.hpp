@@ -57,7 +57,14 @@ struct OdometryConfig {
   // between the sorted elevations of its points beyond 5 m; no test when fewer than 3 lines).
   double line_spacing_deg = 0.0;
   double neighbour_max_dist = 0.0;   // m, gate on the k-th neighbour; 0 = 2 * voxel_size
-  double robust_scale = 0.1;         // m, Cauchy kernel scale on point-to-plane residuals
+  double robust_scale = 0.1;         // m, Cauchy kernel scale on point-to-plane residuals (its floor)
+  // Scale estimated with the pose (M-estimation with a concurrent scale): at each association the
+  // kernel scale becomes max(robust_scale, 2.385 x 1.4826 x median |r|) (Cauchy's 95 %-efficiency
+  // constant times the MAD estimate of sigma). With a fixed scale, a prediction off by a gait's
+  // sweep-to-sweep change (2-5 cm, 1-2 deg) puts most inlier residuals in the kernel's tail: each
+  // Gauss-Newton step then moves only 10-30 % of the way and max_iterations ran out on almost every
+  // quadruped scan (README "LiDAR GP-init"). false: the fixed robust_scale.
+  bool adaptive_robust_scale = true;
   // A re-association (after a converged step) searches the neighbours of a point again only when it
   // moved more than this fraction of voxel_size since its last search; otherwise its plane is kept.
   double reassociate_shift = 0.05;
@@ -68,7 +75,13 @@ struct OdometryConfig {
   double init_velocity_sigma = 3.0;  // m/s, first scan (motion unknown)
   double init_rate_sigma = 1.0;      // rad/s
   double nominal_scan_period = 0.1;  // s, used when stamps do not advance
-  int max_iterations = 10;
+  // Deskew the sweep with the filter's twist (constant velocity over the sweep). false: points are
+  // taken as measured at the reference time (the sweep middle).
+  bool deskew = true;
+  // Gauss-Newton steps per scan over all associations (4x on the first three updates). 10 ran out
+  // on 56-58 of 60 quadruped scans (the iterate then stopped 2-7 deg off; README "LiDAR GP-init");
+  // with the adaptive robust scale a quadruped scan takes 14 on average, a car or rover scan fewer.
+  int max_iterations = 20;
   int max_associations = 4;
   double converge_rotation = 1e-4;   // rad, step norm
   double converge_translation = 1e-3;  // m
@@ -164,6 +177,7 @@ class IeskfOdometry {
   int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
   void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
                   Mat6& A, Vec6& b, double& rms_range2) const;
+  double residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w);
   void update();
   int analyse_degeneracy(const Mat6& A, double L);  // fills result_'s degeneracy fields; weak count
   void insert_map();
@@ -192,6 +206,8 @@ class IeskfOdometry {
   std::vector<std::uint32_t> source_;      // indices into raw_
   std::vector<std::uint32_t> insert_;      // indices into deskewed_
   std::vector<float> range_scratch_;
+  std::vector<float> residual_scratch_;  // |r| of the matched source points (robust scale)
+  double robust_c_ = 0.1;                // current Cauchy scale (m)
   std::vector<Eigen::Vector3f> first_raw_, first_deskewed_;  // the first scan, re-deskewed at the second
   std::vector<float> first_tau_;
   struct Match {

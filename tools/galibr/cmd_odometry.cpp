@@ -28,6 +28,7 @@ struct OdometryArgs {
   double line_span = lidar::OdometryConfig{}.plane_min_line_span;
   double rate = 10.0;
   bool quiet = false;
+  bool no_deskew = false;
 };
 
 int run_odometry(const OdometryArgs& a) {
@@ -40,6 +41,7 @@ int run_odometry(const OdometryArgs& a) {
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
   cfg.plane_min_line_span = a.line_span;
+  cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
   std::vector<double> ms;
@@ -105,6 +107,7 @@ static const bool registered = register_command({
                      "OdometryConfig::plane_min_line_span)")
           ->check(CLI::Range(0.0, 4.0));
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
+      app.add_flag("--no-deskew", a->no_deskew, "register sweeps as measured (diagnostic: OdometryConfig::deskew)");
       app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
       return [a] { return run_odometry(*a); };
     }});
