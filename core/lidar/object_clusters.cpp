@@ -12,6 +12,7 @@ ObjectClusterer::ObjectClusterer(const ClusterConfig& config) : config_(config) 
   full_mask_ = static_cast<std::uint32_t>(slots - 1);
   mask_ = static_cast<std::uint32_t>(std::min<std::size_t>(slots, 4096) - 1);
   voxel_key_.reserve(config_.max_voxels);
+  sorted_.reserve(config_.max_voxels);
   parent_.reserve(config_.max_voxels);
   voxel_count_.reserve(config_.max_voxels);
   root_cluster_.reserve(config_.max_voxels);
@@ -24,6 +25,7 @@ ObjectClusterer::ObjectClusterer(const ClusterConfig& config) : config_(config) 
 
 std::size_t ObjectClusterer::memory_bytes() const {
   return table_.capacity() * sizeof(Slot) + voxel_key_.capacity() * sizeof(Eigen::Vector3i) +
+         sorted_.capacity() * sizeof(sorted_[0]) +
          (parent_.capacity() + voxel_count_.capacity() + order_.capacity()) * sizeof(std::uint32_t) +
          root_cluster_.capacity() * sizeof(std::int32_t) +
          (point_voxel_.capacity() + point_cluster_.capacity()) * sizeof(std::int32_t) +
@@ -39,21 +41,54 @@ std::uint32_t ObjectClusterer::hash(std::int32_t x, std::int32_t y, std::int32_t
   return h & mask_;
 }
 
-std::int32_t ObjectClusterer::lookup(std::int32_t x, std::int32_t y, std::int32_t z) const {
-  std::uint32_t s = hash(x, y, z);
-  while (table_[s].gen == gen_) {
-    if (table_[s].x == x && table_[s].y == y && table_[s].z == z) return static_cast<std::int32_t>(table_[s].voxel);
-    s = (s + 1) & mask_;
-  }
-  return -1;
-}
-
 std::uint32_t ObjectClusterer::find_root(std::uint32_t v) {
   while (parent_[v] != v) {
     parent_[v] = parent_[parent_[v]];
     v = parent_[v];
   }
   return v;
+}
+
+void ObjectClusterer::join(std::uint32_t a, std::uint32_t b) {
+  a = find_root(a);
+  b = find_root(b);
+  if (a != b) parent_[std::max(a, b)] = std::min(a, b);  // a component's root is its smallest voxel
+}
+
+// Joins every pair of occupied voxels that touch (26-neighbourhood). Voxels are sorted by a key
+// packed so that key(x + dx, y + dy, z + dz) = key(x, y, z) + a constant per offset; walking the
+// voxels in key order, the "forward" neighbours (13 of 26; the rest are the same pairs seen from the
+// other side) of each row (x + dx, y + dy) then lie at keys that only grow, and one cursor per row
+// finds them by a linear sweep: five cursors over the sorted list instead of 13 hash probes per voxel.
+void ObjectClusterer::union_neighbours() {
+  constexpr int kBits = 21;
+  constexpr std::int64_t kBias = std::int64_t{1} << (kBits - 1);
+  const auto pack = [&](const Eigen::Vector3i& k) {
+    return (static_cast<std::uint64_t>(k.x() + kBias) << (2 * kBits)) |
+           (static_cast<std::uint64_t>(k.y() + kBias) << kBits) | static_cast<std::uint64_t>(k.z() + kBias);
+  };
+  const std::size_t nv = voxel_key_.size();
+  sorted_.clear();
+  for (std::size_t v = 0; v < nv; ++v) sorted_.emplace_back(pack(voxel_key_[v]), static_cast<std::uint32_t>(v));
+  std::sort(sorted_.begin(), sorted_.end());
+  // Rows ahead of (x, y): (x+1, y-1), (x+1, y), (x+1, y+1), (x, y+1), each with dz = -1..1; and the
+  // same row, dz = +1 (the next voxel in key order, when it is the next z).
+  const auto delta = [&](std::int64_t dx, std::int64_t dy, std::int64_t dz) {
+    return static_cast<std::uint64_t>((dx << (2 * kBits)) + (dy << kBits) + dz);
+  };
+  const std::uint64_t rows[4] = {delta(1, -1, -1), delta(1, 0, -1), delta(1, 1, -1), delta(0, 1, -1)};
+  std::size_t cursor[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < nv; ++i) {
+    const std::uint64_t k = sorted_[i].first;
+    const std::uint32_t v = sorted_[i].second;
+    if (i + 1 < nv && sorted_[i + 1].first == k + 1) join(v, sorted_[i + 1].second);
+    for (int r = 0; r < 4; ++r) {
+      const std::uint64_t lo = k + rows[r], hi = lo + 2;
+      std::size_t& c = cursor[r];
+      while (c < nv && sorted_[c].first < lo) ++c;
+      for (std::size_t j = c; j < nv && sorted_[j].first <= hi; ++j) join(v, sorted_[j].second);
+    }
+  }
 }
 
 bool ObjectClusterer::occupy(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n) {
@@ -115,21 +150,9 @@ void ObjectClusterer::run(const Eigen::Vector3f* pts, const PointLabel* labels, 
   point_cluster_.assign(n, -1);
   cluster_points_.clear();
   clusters_.clear();
-  // 2. Union over the 13 "forward" neighbours (the other 13 are covered symmetrically).
+  // 2. Touching voxels join.
   const std::size_t nv = voxel_key_.size();
-  for (std::size_t v = 0; v < nv; ++v) {
-    const Eigen::Vector3i& k = voxel_key_[v];
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx < 0 || (dx == 0 && dy < 0) || (dx == 0 && dy == 0 && dz <= 0)) continue;
-          const std::int32_t u = lookup(k.x() + dx, k.y() + dy, k.z() + dz);
-          if (u < 0) continue;
-          const std::uint32_t a = find_root(static_cast<std::uint32_t>(v));
-          const std::uint32_t b = find_root(static_cast<std::uint32_t>(u));
-          if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-        }
-  }
+  union_neighbours();
   // 3. Component sizes, kept components (largest first when over max_clusters).
   voxel_count_.assign(nv, 0u);
   for (std::size_t i = 0; i < n; ++i)

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace galibr::lidar {
@@ -51,8 +52,9 @@ class ObjectClusterer {
     std::uint32_t voxel;
   };
   std::uint32_t hash(std::int32_t x, std::int32_t y, std::int32_t z) const;
-  std::int32_t lookup(std::int32_t x, std::int32_t y, std::int32_t z) const;
   std::uint32_t find_root(std::uint32_t v);
+  void join(std::uint32_t a, std::uint32_t b);
+  void union_neighbours();
 
   ClusterConfig config_;
   std::vector<Slot> table_;
@@ -62,6 +64,8 @@ class ObjectClusterer {
   std::uint32_t mask_ = 0, full_mask_ = 0, gen_ = 0;
   bool occupy(const Eigen::Vector3f* pts, const PointLabel* labels, std::size_t n);
   std::vector<Eigen::Vector3i> voxel_key_;
+  // (packed key, voxel) sorted by key, for the neighbour sweep.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted_;
   std::vector<std::uint32_t> parent_;
   std::vector<std::uint32_t> voxel_count_;   // points per root
   std::vector<std::int32_t> root_cluster_;  // root -> cluster or -1

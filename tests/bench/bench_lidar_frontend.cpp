@@ -17,6 +17,8 @@
 #include <fstream>
 #include <vector>
 
+#include <time.h>
+
 namespace {
 
 using namespace galibr;
@@ -124,10 +126,72 @@ void BM_OdometrySimOs0_128(benchmark::State& state) {
   run(state, scans, odo);
 }
 
+// Where a front-end scan's time goes: odometry (deskew + IESKF), then TRAVEL, the RANSAC plane and the
+// object clusters, each timed on its own on the odometry's deskewed cloud (medians per scan, ms).
+void stages(benchmark::State& state, const std::vector<LidarScan>& scans) {
+  if (scans.empty()) {
+    state.SkipWithError("no scans (shared data missing)");
+    return;
+  }
+  lidar::IeskfOdometry odo;
+  lidar::TravelGroundSegmenter travel;
+  lidar::GroundPlaneEstimator plane;
+  lidar::ObjectClusterer clusters;
+  std::vector<double> t_odo, t_travel, t_plane, t_clusters;
+  std::size_t k = 0;
+  // Thread CPU time: on this shared machine wall time per stage mostly measures the other load.
+  const auto cpu_ms = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+  };
+  for (auto _ : state) {
+    if (k == scans.size()) {
+      state.PauseTiming();
+      odo.reset();
+      k = 0;
+      state.ResumeTiming();
+    }
+    double t0 = cpu_ms();
+    benchmark::DoNotOptimize(odo.process(scans[k++]));
+    t_odo.push_back(cpu_ms() - t0);
+    const auto& pts = odo.deskewed();
+    t0 = cpu_ms();
+    benchmark::DoNotOptimize(travel.segment(pts.data(), pts.size()));
+    t_travel.push_back(cpu_ms() - t0);
+    t0 = cpu_ms();
+    benchmark::DoNotOptimize(plane.fit(pts.data(), travel.labels().data(), pts.size()));
+    t_plane.push_back(cpu_ms() - t0);
+    t0 = cpu_ms();
+    clusters.run(pts.data(), travel.labels().data(), pts.size());
+    benchmark::DoNotOptimize(clusters.clusters().size());
+    t_clusters.push_back(cpu_ms() - t0);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["odometry_ms"] = median(t_odo);
+  state.counters["travel_ms"] = median(t_travel);
+  state.counters["plane_ms"] = median(t_plane);
+  state.counters["clusters_ms"] = median(t_clusters);
+}
+
+void BM_StagesKittiHdl64(benchmark::State& state) {
+  static const auto scans = kitti_scans();
+  stages(state, scans);
+}
+void BM_StagesSimOs0_128(benchmark::State& state) {
+  static const auto scans = os0_scans();
+  stages(state, scans);
+}
+
 BENCHMARK(BM_FrontendKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_FrontendSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometryKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometrySimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_StagesKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_StagesSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 
 }  // namespace
 
