@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <random>
 #include <map>
 #include <set>
 
@@ -204,6 +207,73 @@ TEST(ObjectClusters, BoxesBecomeSeparateClusters) {
       const auto& p = c.pts[cl.cluster_points()[c2.first + j]];
       EXPECT_TRUE((p.array() >= c2.min.array()).all() && (p.array() <= c2.max.array()).all());
     }
+  }
+}
+
+// The clusters are the connected components of touching occupied voxels (26-neighbourhood),
+// whatever the point order: checked against a brute-force flood fill over every voxel pair, on
+// random blobs and strands (which touch across edges and corners as well as faces).
+TEST(ObjectClusters, ComponentsMatchABruteForceFloodFill) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int b = 0; b < 40; ++b) {
+    const Eigen::Vector3f c(8.f * u(rng), 8.f * u(rng), 1.5f * u(rng));
+    const int m = 20 + static_cast<int>(40 * (u(rng) + 1));
+    for (int i = 0; i < m; ++i) pts.push_back(c + Eigen::Vector3f(0.5f * u(rng), 0.5f * u(rng), 0.5f * u(rng)));
+  }
+  for (int s = 0; s < 6; ++s) {  // diagonal strands: voxels touching only at edges / corners
+    const Eigen::Vector3f a(8.f * u(rng), 8.f * u(rng), 0.f);
+    for (int i = 0; i < 30; ++i) pts.push_back(a + Eigen::Vector3f(0.31f * i, 0.31f * i, 0.29f * (i % 5)));
+  }
+  std::shuffle(pts.begin(), pts.end(), rng);
+  const std::vector<PointLabel> labels(pts.size(), PointLabel::kNonGround);
+  lidar::ClusterConfig cfg;
+  cfg.min_points = 1;
+  lidar::ObjectClusterer cl(cfg);
+  cl.run(pts.data(), labels.data(), pts.size());
+
+  // Reference: voxels, then flood fill over all voxel pairs that differ by at most 1 on every axis.
+  const auto key = [&](const Eigen::Vector3f& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cfg.voxel_size)),
+                           static_cast<int>(std::floor(p.y() / cfg.voxel_size)),
+                           static_cast<int>(std::floor(p.z() / cfg.voxel_size)));
+  };
+  std::map<std::tuple<int, int, int>, int> voxel;
+  std::vector<Eigen::Vector3i> keys;
+  std::vector<int> point_voxel;
+  for (const auto& p : pts) {
+    const Eigen::Vector3i k = key(p);
+    const auto [it, fresh] = voxel.emplace(std::make_tuple(k.x(), k.y(), k.z()), static_cast<int>(keys.size()));
+    if (fresh) keys.push_back(k);
+    point_voxel.push_back(it->second);
+  }
+  std::vector<int> comp(keys.size(), -1);
+  int ncomp = 0;
+  for (std::size_t s0 = 0; s0 < keys.size(); ++s0) {
+    if (comp[s0] >= 0) continue;
+    std::vector<std::size_t> stack{s0};
+    comp[s0] = ncomp;
+    while (!stack.empty()) {
+      const std::size_t a = stack.back();
+      stack.pop_back();
+      for (std::size_t b = 0; b < keys.size(); ++b)
+        if (comp[b] < 0 && (keys[a] - keys[b]).cwiseAbs().maxCoeff() <= 1) {
+          comp[b] = ncomp;
+          stack.push_back(b);
+        }
+    }
+    ++ncomp;
+  }
+  ASSERT_GT(ncomp, 10);
+  EXPECT_EQ(static_cast<int>(cl.clusters().size()), ncomp);
+  // Same partition: points share a cluster exactly when they share a reference component.
+  std::map<int, int> ref_of_cluster, cluster_of_ref;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const int k = cl.point_cluster()[i], r = comp[static_cast<std::size_t>(point_voxel[i])];
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(ref_of_cluster.emplace(k, r).first->second, r) << "cluster " << k << " spans two components";
+    EXPECT_EQ(cluster_of_ref.emplace(r, k).first->second, k) << "component " << r << " split";
   }
 }
 
