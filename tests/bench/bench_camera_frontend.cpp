@@ -1,10 +1,12 @@
 // Camera frame processing (tracking + keyframe SfM), one core: per-frame time at 640x480
 // (rendered synthetic ground scene, 30 Hz motion) and at KITTI's 1242x375 (the shared drive
-// when present, else a rendered scene of that size). Report the median (--benchmark_repetitions).
+// when present, else a rendered scene of that size). Report the median (--benchmark_repetitions);
+// OpenCV runs single-threaded here, so the CPU column is the one-core cost.
 #include "core/camera/monocular_sfm.hpp"
 #include "core/geometry/se3.hpp"
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -100,4 +102,13 @@ void BM_CameraFrame_1242x375(benchmark::State& state) {
 
 BENCHMARK(BM_CameraFrame_640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CameraFrame_1242x375)->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();
+// One core: OpenCV's worker pool off (as in galibrd), so the CPU column is the whole cost of a frame
+// and stays meaningful when the machine is loaded.
+int main(int argc, char** argv) {
+  cv::setNumThreads(0);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
