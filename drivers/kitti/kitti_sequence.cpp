@@ -8,6 +8,8 @@
 #include "drivers/dataset_util.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <optional>
 #include <functional>
 #include <cmath>
 #include <stdexcept>
@@ -17,7 +19,39 @@ namespace galibr::drivers {
 namespace fs = std::filesystem;
 namespace {
 
-// Both KITTI layouts: index-aligned lists of scan and image files with stamps.
+// KITTI names every file by its frame number (0000000005.png). The numbers of `files` in order, or
+// nothing when a name is not a number or the numbers do not increase.
+std::optional<std::vector<std::size_t>> frame_numbers(const std::vector<fs::path>& files) {
+  std::vector<std::size_t> out;
+  out.reserve(files.size());
+  for (const fs::path& f : files) {
+    const std::string stem = f.stem().string();
+    if (stem.empty() || stem.size() > 12 || !std::all_of(stem.begin(), stem.end(), [](unsigned char c) {
+          return std::isdigit(c) != 0;
+        }))
+      return std::nullopt;
+    const std::size_t n = std::stoul(stem);
+    if (!out.empty() && n <= out.back()) return std::nullopt;
+    out.push_back(n);
+  }
+  return out;
+}
+
+// "5, 17, 18" (at most `max` numbers, then "...") of the numbers in [0, end) that `numbers` lacks.
+std::string missing_numbers(const std::vector<std::size_t>& numbers, std::size_t end, int max = 8) {
+  std::string out;
+  int shown = 0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < end; ++i) {
+    while (k < numbers.size() && numbers[k] < i) ++k;
+    if (k < numbers.size() && numbers[k] == i) continue;
+    if (shown == max) return out + ", ...";
+    out += (shown++ ? ", " : "") + std::to_string(i);
+  }
+  return out;
+}
+
+// Both KITTI layouts: lists of scan and image files with stamps.
 class KittiSequence final : public Sequence {
  public:
   SequenceInfo info_;
@@ -53,14 +87,33 @@ class KittiSequence final : public Sequence {
   }
 
   // Common tail: nominal stamps when needed, rates, image size from the first image.
+  void warn_missing(const std::vector<std::size_t>& numbers, const std::string& dir, const std::string& what) {
+    if (numbers.empty() || numbers.back() + 1 == numbers.size()) return;
+    info_.warnings.push_back(dir + "/: " + what + " numbers " + missing_numbers(numbers, numbers.back() + 1) +
+                             " missing: taken as dropped (" + what + "s paired with the other sensor by number)");
+  }
+
   void finish(const std::string& camera_dir_name, double nominal_rate_hz) {
     const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / nominal_rate_hz));
     if (frame_stamps_.empty() && scan_stamps_.empty()) {
+      // Nominal stamps follow the file numbers, so that a missing file is a dropped frame and not a
+      // shift of every later one by a period (frame N is LiDAR scan N's forward instant).
       info_.nominal_timestamps = true;
+      const auto image_numbers = frame_numbers(images_), scan_numbers = frame_numbers(scans_);
+      const bool numbered = image_numbers && scan_numbers;
       for (std::size_t i = 0; i < images_.size(); ++i)
-        frame_stamps_.push_back(static_cast<std::int64_t>(i) * period_ns + period_ns / 2);
+        frame_stamps_.push_back(static_cast<std::int64_t>(numbered ? (*image_numbers)[i] : i) * period_ns +
+                                period_ns / 2);
       for (std::size_t i = 0; i < scans_.size(); ++i)
-        scan_stamps_.push_back(static_cast<std::int64_t>(i) * period_ns);
+        scan_stamps_.push_back(static_cast<std::int64_t>(numbered ? (*scan_numbers)[i] : i) * period_ns);
+      if (numbered) {
+        warn_missing(*image_numbers, camera_dir_name, "image");
+        warn_missing(*scan_numbers, "velodyne", "scan");
+      } else if (images_.size() != scans_.size()) {
+        throw InputError(info_.path, std::to_string(images_.size()) + " images but " + std::to_string(scans_.size()) +
+                                         " scans, no timestamps and file names that are not frame numbers: "
+                                         "cannot pair them");
+      }
     }
     period_s_ = median_period_s(frame_stamps_.size() >= 2 ? frame_stamps_ : scan_stamps_,
                                 1.0 / nominal_rate_hz);
@@ -216,28 +269,49 @@ std::unique_ptr<Sequence> open_kitti_raw(const fs::path& drive, const OpenOption
 
   const fs::path velo_ts = drive / "velodyne_points" / "timestamps.txt";
   const fs::path cam_ts = cam_folder(cam) / "timestamps.txt";
-  std::vector<std::int64_t> velo, camt;
-  if (fs::exists(velo_ts)) {
-    velo = read_kitti_raw_timestamps(velo_ts);
-    if (velo.size() != seq->scans_.size())
-      throw InputError(velo_ts.string(), "has " + std::to_string(velo.size()) + " stamps but there are " +
-                                             std::to_string(seq->scans_.size()) + " scans");
-  }
-  if (fs::exists(cam_ts)) {
-    camt = read_kitti_raw_timestamps(cam_ts);
-    if (camt.size() != seq->images_.size())
-      throw InputError(cam_ts.string(), "has " + std::to_string(camt.size()) + " stamps but there are " +
-                                            std::to_string(seq->images_.size()) + " images");
-  }
-  // Synced drives are index-aligned: a missing stream's stamps come from the other one.
-  if (velo.empty() && !camt.empty() && camt.size() >= seq->scans_.size()) {
-    velo.assign(camt.begin(), camt.begin() + static_cast<std::ptrdiff_t>(seq->scans_.size()));
+  // timestamps.txt holds one line per frame number, and synced drives pair scan N with image N. A
+  // file missing from data/ is a dropped frame: the others take their stamps by number, also when one
+  // stream's timestamps.txt is missing and the other's is used for both.
+  const auto lines = [](const fs::path& ts) {
+    return fs::exists(ts) ? read_kitti_raw_timestamps(ts) : std::vector<std::int64_t>{};
+  };
+  std::vector<std::int64_t> velo_lines = lines(velo_ts), cam_lines = lines(cam_ts);
+  fs::path velo_from = velo_ts, cam_from = cam_ts;
+  if (velo_lines.empty() && !cam_lines.empty()) {
+    velo_lines = cam_lines;
+    velo_from = cam_ts;
     seq->info_.warnings.push_back(velo_ts.string() + " missing: LiDAR stamps taken from " + cam_ts.string());
   }
-  if (camt.empty() && !velo.empty() && velo.size() >= seq->images_.size()) {
-    camt.assign(velo.begin(), velo.begin() + static_cast<std::ptrdiff_t>(seq->images_.size()));
+  if (cam_lines.empty() && !velo_lines.empty()) {
+    cam_lines = velo_lines;
+    cam_from = velo_ts;
     seq->info_.warnings.push_back(cam_ts.string() + " missing: camera stamps taken from " + velo_ts.string());
   }
+  const auto pick = [&](const std::vector<std::int64_t>& all, const std::vector<fs::path>& files,
+                        const fs::path& ts, const fs::path& dir, const std::string& what) {
+    const auto numbers = frame_numbers(files);
+    if (numbers && !numbers->empty()) {
+      if (numbers->back() >= all.size())
+        throw InputError(ts.string(), "has " + std::to_string(all.size()) + " stamps but " + what + " number " +
+                                          std::to_string(numbers->back()) + " exists in " + dir.string() +
+                                          " (expected one line per frame number)");
+      std::vector<std::int64_t> out;
+      for (const std::size_t n : *numbers) out.push_back(all[n]);
+      if (numbers->size() != all.size())
+        seq->info_.warnings.push_back(dir.string() + ": " + what + " numbers " + missing_numbers(*numbers, all.size()) +
+                                      " missing: taken as dropped (stamps paired by number)");
+      return out;
+    }
+    if (all.size() != files.size())
+      throw InputError(ts.string(), "has " + std::to_string(all.size()) + " stamps but there are " +
+                                        std::to_string(files.size()) + " " + what +
+                                        "s whose names are not frame numbers (cannot pair them)");
+    return all;
+  };
+  std::vector<std::int64_t> velo, camt;
+  if (!velo_lines.empty())
+    velo = pick(velo_lines, seq->scans_, velo_from, drive / "velodyne_points" / "data", "scan");
+  if (!cam_lines.empty()) camt = pick(cam_lines, seq->images_, cam_from, cam_folder(cam) / "data", "image");
   if (velo.empty() || camt.empty()) {
     seq->info_.warnings.push_back("no timestamps.txt in " + drive.string() +
                                   ": using the nominal rate of " + format_rate(options.nominal_rate_hz) +
