@@ -14,6 +14,7 @@ cv::Mat read_image_file(const std::filesystem::path& path) {
     throw InputError(path.string(), "image file not found");
   thread_local std::vector<std::uint8_t> bytes;  // reused: no new pages per image
   read_file_into(path, bytes);
+  if (bytes.empty()) throw InputError(path.string(), "empty file (0 bytes; expected a PNG or JPEG image)");
   const std::uint8_t* data = bytes.data();
   cv::Mat img;
   // PNG: our decoder (drivers/io/png_decoder.hpp) for the common 8-bit kinds; OpenCV for the rest.

@@ -83,6 +83,8 @@ TEST(BadInput, UnreadableImage) {
   auto seq = open_sequence(dir, quiet());
   EXPECT_NO_THROW(seq->frame(0));
   expect_input_error([&] { seq->frame(1); }, "000001.png", "unreadable");
+  write_file_atomic(dir / "image_0" / "000001.png", "");
+  expect_input_error([&] { seq->frame(1); }, "000001.png", "empty file");
 }
 
 TEST(BadInput, TimesCountMismatch) {
