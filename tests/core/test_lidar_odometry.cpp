@@ -117,8 +117,9 @@ TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.01 * dist + 0.05);  // 0.01 deg/m + 0.05 deg
 }
 
-// DISABLED: diverges on this synthetic gait (2 deg / 2 Hz wobble, 0.5 m high sensor) - open issue,
-// see README "What is left".
+// DISABLED: fails on this synthetic gait (2 deg / 2 Hz wobble, 0.5 m high sensor) - open issue, see
+// README "LiDAR GP-init". Since the update converges (adaptive robust scale, 20 iterations) the
+// translation passes; the end rotation is 0.43 deg against 0.2 (was 0.59 m and 1.67 deg).
 TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
   // Low sensor (0.5 m), walking 0.8 m/s with 2 Hz bobbing (2 cm) and 2 deg roll/pitch wobble.
   const test::Scene scene = test::make_yard_scene(5);
