@@ -80,8 +80,9 @@ struct OdometryConfig {
   bool deskew = true;
   // Gauss-Newton steps per scan over all associations (4x on the first three updates). 10 ran out
   // on 56-58 of 60 quadruped scans (the iterate then stopped 2-7 deg off; README "LiDAR GP-init");
-  // with the adaptive robust scale a quadruped scan takes 14 on average, a car or rover scan fewer.
-  int max_iterations = 20;
+  // with the adaptive robust scale a quadruped_forest scan takes 14 on average; 20 still left some
+  // quadruped_rough scans and 18 of 49 synthetic gait updates unconverged, 30 none.
+  int max_iterations = 30;
   int max_associations = 4;
   double converge_rotation = 1e-4;   // rad, step norm
   double converge_translation = 1e-3;  // m

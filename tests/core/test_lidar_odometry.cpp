@@ -143,6 +143,33 @@ TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.2);
 }
 
+// The same gait: the iterated update must converge on (almost) every scan and hold the translation.
+// With the fixed 0.1 m Cauchy scale and 10 iterations (the configuration before session 6): 0 of 49
+// updates converged, 0.59 m off after 50 scans; adaptive scale with 20 iterations: 31 of 49.
+TEST(LidarOdometry, GaitWobbleQuadrupedUpdateConvergesAndHoldsTranslation) {
+  const test::Scene scene = test::make_yard_scene(5);
+  test::SpinningLidar lidar;
+  lidar.rings = 64;
+  lidar.min_elevation_deg = -45;
+  lidar.max_elevation_deg = 45;
+  lidar.range_noise = 0.01;
+  const test::PoseFn pose = [](double t) {
+    const double ph = 2 * geometry::kPi * 2.0 * t;
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(0.8 * t, 0.0, 0.5 + 0.02 * std::sin(ph));
+    T.linear() = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.02 * t));
+    return T;
+  };
+  const OdoRun run = run_synthetic(scene, lidar, pose, 50, {});
+  int converged = 0;
+  for (std::size_t k = 1; k < run.results.size(); ++k) converged += run.results[k].converged;
+  EXPECT_GE(converged, 45) << "of " << run.results.size() - 1 << " updates";
+  const Isometry3 err = run.truth.back().inverse() * run.est.back();
+  const double dist = run.truth.back().translation().norm();
+  EXPECT_GT(dist, 3.0);
+  EXPECT_LT(err.translation().norm(), 0.01 * dist + 0.01) << err.translation().transpose();
+}
+
 TEST(LidarOdometry, CorridorIsReportedDegenerateAlongItsAxis) {
   test::Scene corridor;
   corridor.planes.push_back({Vec3::UnitZ(), 0.0});
