@@ -2,6 +2,7 @@
 
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/hand_eye.hpp"
+#include "core/gpinit/joint_motion.hpp"
 #include "core/gpinit/wahba.hpp"
 
 #include <Eigen/Dense>
@@ -226,6 +227,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   std::vector<double> d_loc(n);
   for (int k = 0; k < n; ++k) { n_loc[k] = kfs[k].n_l; d_loc[k] = kfs[k].d_l; }
   std::vector<GroundIndex> ground_index(n);  // built on first use
+  JointMotionResult joint;                    // the joint rotation + lever-arm solve (last iteration)
   for (int iter = 0; iter < cfg.iterations; ++iter) {
     if (iter > 0 && cfg.local_normals) {
       const Mat3 R_l_c = R.transpose();
@@ -397,6 +399,34 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     Eigen::Matrix4d cov_unit;
     solve_observable(Hs, Eigen::Vector4d::Zero(), min_info, scale_length, &cov_unit, cfg);
     cov_x = cov_unit * cfg.keyframe_correlation;
+    // --- rotation and lever arm jointly (joint_motion.hpp): on a curve, yaw and the forward lever
+    // arm are nearly one direction of the problem, which the alternation above does not separate.
+    joint = JointMotionResult{};
+    if (cfg.joint_lever_arm) {
+      JointMotionInput ji;
+      ji.R_camera_lidar = R;
+      ji.t_lidar_camera = t_l_c;
+      ji.scale = scale;
+      for (int k = 0; k < n; ++k)
+        if (out.plane_kept[k]) ji.normals.push_back(DirectionPair{n_loc[k], kfs[k].n_c, sig_n});
+      ji.axes = axes;
+      for (const auto& mo : motions)
+        if (mo.kept) ji.motions.push_back(JointMotionRow{mo.m, sig_v, mo.sigma_m * std::sqrt(mscale)});
+      for (const auto& r : rows)
+        if (r.ground) ji.ground.push_back(JointGroundRow{r.a, r.b, sig_g});
+      ji.scale_length_m = scale_length;
+      JointMotionConfig jc;
+      jc.min_info = min_info;
+      jc.prior_sigma_m = cfg.prior_sigma_m;
+      jc.scale_prior_sigma = cfg.scale_prior_sigma;
+      joint = solve_joint_motion(ji, jc);
+      if (joint.ok) {
+        R = joint.R_camera_lidar;
+        t_l_c = joint.t_lidar_camera;
+        scale = joint.scale;
+        cov_x = joint.cov_ts * cfg.keyframe_correlation;
+      }
+    }
   }
   out.planes_used = count_planes();
   out.planes_rejected = static_cast<int>(std::count_if(kfs.begin(), kfs.end(), [](const GpKeyframe& k) {
@@ -408,18 +438,40 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   out.T_camera_lidar.translation() = -R * t_l_c;
   // Sigmas in the camera axes (the error metric's axes).
   const Mat3 cov_t = R * cov_x.topLeftCorner<3, 3>() * R.transpose();
-  const Mat3 cov_r = wr.covariance * cfg.keyframe_correlation;
+  const Mat3 cov_r = (joint.ok ? joint.cov_rotation : wr.covariance) * cfg.keyframe_correlation;
   for (int i = 0; i < 3; ++i) {
     out.sigma[i] = std::sqrt(std::max(0.0, cov_t(i, i)));
     out.sigma[3 + i] = std::sqrt(std::max(0.0, cov_r(i, i)));
   }
-  const Mat3 ig = R * info_ground * R.transpose(), ih = R * info_he * R.transpose();
+  // Source per axis: "motion" is the joint solve's motion rows (hand-eye with the rotation free),
+  // "hand-eye" the alternation's rows; "none" = the zero prior (straight motion, or curvature that
+  // does not change enough along the window to separate the lever arm from the rotation).
+  const Mat3 ig = R * (joint.ok ? joint.info_t_ground : info_ground) * R.transpose();
+  const Mat3 ih = R * (joint.ok ? joint.info_t_motion : info_he) * R.transpose();
+  const std::string motion_name = joint.ok ? "motion" : "hand-eye";
+  // Joint solve: a source observes an axis when its own rows would (sigma with that source's
+  // information alone, with the prior, within observed_sigma_m). The diagonals compared below do not
+  // work there: the ground's large information along the LiDAR's up leaks into a tilted camera's
+  // forward axis and outweighs the motion's that actually observes it.
+  auto sigma_alone = [&](const Mat3& info, int i) {
+    const Mat3 A = info + Mat3::Identity() / (cfg.prior_sigma_m * cfg.prior_sigma_m);
+    return std::sqrt(cfg.keyframe_correlation * A.inverse()(i, i));
+  };
   for (int i = 0; i < 3; ++i) {
     if (out.sigma[i] > cfg.observed_sigma_m) { out.translation_source[i] = "none"; continue; }
+    if (joint.ok) {
+      const bool by_ground = sigma_alone(ig, i) <= cfg.observed_sigma_m;
+      const bool by_motion = sigma_alone(ih, i) <= cfg.observed_sigma_m;
+      out.translation_source[i] = by_ground == by_motion ? "ground+motion" : (by_ground ? "ground" : "motion");
+      continue;
+    }
     const double a = ig(i, i), b = ih(i, i);
-    if (a > 0.3 * (a + b) && b > 0.3 * (a + b)) out.translation_source[i] = "ground+hand-eye";
-    else out.translation_source[i] = a >= b ? "ground" : "hand-eye";
+    if (a > 0.3 * (a + b) && b > 0.3 * (a + b)) out.translation_source[i] = "ground+" + motion_name;
+    else out.translation_source[i] = a >= b ? "ground" : motion_name;
   }
+  out.quality["gpinit_joint_lever_arm"] = joint.ok ? 1 : 0;
+  out.quality["gpinit_joint_observed_dims"] = joint.ok ? joint.observed_dims : -1;
+  out.quality["gpinit_joint_chi2_per_dof"] = joint.ok ? joint.chi2_per_dof : -1;
   // Window-mean ground poses of both sensors (the paper's T_g^l, T_g^c), for reporting.
   Vec3 nl = Vec3::Zero(), nc = Vec3::Zero(), vl = Vec3::Zero(), vc = Vec3::Zero();
   double hl = 0, hc = 0;

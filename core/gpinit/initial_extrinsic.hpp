@@ -70,6 +70,9 @@ struct InitialExtrinsicConfig {
   int min_planes = 6;
   int min_motions = 5;
   int iterations = 8;
+  // Rotation, lever arm and scale solved jointly from every keyframe motion after each alternation
+  // (joint_motion.hpp). Off: the alternation's Wahba rotation and its translation (the old result).
+  bool joint_lever_arm = true;
 };
 
 struct InitialExtrinsic {

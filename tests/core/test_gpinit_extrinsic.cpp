@@ -32,11 +32,14 @@ Vec3 perturb(const Vec3& d, double sigma, std::mt19937& rng) {
 }
 
 // Keyframes of a rig driving over flat ground z = 0 (world), LiDAR 1.5 m high, with yaw rate.
+// `wobble_deg`: roll/pitch jitter of the rig between keyframes (it moves a camera with a lever arm
+// too, so it excites the lever arm on its own).
 std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate, int n, std::mt19937& rng,
-                                        double normal_noise_rad = 0.005, int wrong_planes = 0) {
+                                        double normal_noise_rad = 0.005, int wrong_planes = 0,
+                                        double wobble_deg = 1.0) {
   std::vector<GpKeyframe> out;
   const Isometry3 T_l_c = T_c_l.inverse();
-  std::normal_distribution<double> pitch(0, deg2rad(1.0)), hn(0, 0.01);
+  std::normal_distribution<double> pitch(0, deg2rad(wobble_deg) + 1e-12), hn(0, 0.01);
   double x = 0, y = 0, yaw = 0;
   for (int k = 0; k < n; ++k) {
     Isometry3 T_w_l = Isometry3::Identity();
@@ -151,7 +154,9 @@ TEST(GpinitInitialExtrinsic, CombineGroundPosesRecoversHeightRollPitch) {
 TEST(GpinitInitialExtrinsic, StraightDriveRotationAndHeightWithLargeHorizontalSigma) {
   const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
   std::mt19937 rng(4);
-  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 4);
+  // No roll/pitch jitter: with 1 deg of it and a noise-free camera the joint rotation + lever-arm
+  // solve observes the lever arm through the jitter's rotations (correctly), which is not this case.
+  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 4, 0.0);
   const InitialExtrinsic r = solve_initial_extrinsic(kfs);
   ASSERT_TRUE(r.ok) << r.reason;
   const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
