@@ -123,13 +123,13 @@ done
 python3 - "$ROWS" <<'PY'
 import json, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
-keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "h_cm", "lroll_deg", "lpitch_deg", "lyaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
-print("\ncamera axes: x lateral, y down, z forward; LiDAR axes: h = height (LiDAR z), l-roll/pitch/yaw about LiDAR x/y/z")
-print("%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "h cm", "lroll", "lpitch", "lyaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
+keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "fwd_cm", "lat_cm", "h_cm", "lroll_deg", "lpitch_deg", "lyaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
+print("\ncamera axes: x lateral, y down, z forward; LiDAR axes: fwd/lat = LiDAR x/y, h = height (LiDAR z), l-roll/pitch/yaw about LiDAR x/y/z")
+print("%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %7s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "fwd cm", "lat cm", "h cm", "lroll", "lpitch", "lyaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
 for r in rows:
     f = lambda k: ("%7.2f" % r[k]) if k in r else "     - "
     g = lambda k: ("%6.2f" % r[k]) if k in r else "    - "
-    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), g("roll_deg"), g("pitch_deg"), g("yaw_deg"), f("h_cm"), g("lroll_deg"), g("lpitch_deg"), g("lyaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
+    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), g("roll_deg"), g("pitch_deg"), g("yaw_deg"), f("fwd_cm"), f("lat_cm"), f("h_cm"), g("lroll_deg"), g("lpitch_deg"), g("lyaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
 print("\nmedian |error|:")
 groups = sorted(set(r["preset"] for r in rows)) + ["ALL"]
 for g in groups:
