@@ -201,29 +201,25 @@ JointMotionResult solve_joint_motion(const JointMotionInput& in, const JointMoti
   }
   R = geometry::nearest_rotation(R);
   // Covariance: the data's information plus the prior along the unobserved directions of x.
-  const Residuals res = residuals(in, R, x, f);
+  // The scale counts as a parameter here even when it is held in the estimate: the ground rows
+  // observe height and scale together, and the height's sigma must carry the scale's uncertainty.
+  // The held scale came from the alternation's rows, which include the step lengths, so the step
+  // length rows are in the covariance even when the estimate does not use them.
+  JointMotionInput in_cov = in;
+  in_cov.step_length_rows = true;
+  const Residuals res = residuals(in_cov, R, x, f);
   const VecX w = huber_weights(res, cfg.huber_k);
-  const MatX J = w.cwiseSqrt().asDiagonal() * jacobian(in, R, x, D, f);
+  const MatX J = w.cwiseSqrt().asDiagonal() * jacobian(in_cov, R, x, D, f);
   Mat7 H = J.transpose() * J;
-  Eigen::Matrix<double, 4, Eigen::Dynamic> Vu;
+  // Directions of [t, s] with Schur information below min_info get the prior's variance.
   {
-    Eigen::Matrix<double, 4, Eigen::Dynamic> Vk = Vo;
-    if (!in.solve_scale) {  // s held: known exactly here
-      Vk.conservativeResize(4, Vk.cols() + 1);
-      Vk.col(Vk.cols() - 1) = Vec4(0, 0, 0, 1);
-      H.row(6).setZero();
-      H.col(6).setZero();
-      H(6, 6) = 1e12;
-    }
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(Vk.transpose());
-    Vu = lu.kernel();
-    if (Vk.cols() >= 4) Vu.resize(4, 0);
-  }
-  if (Vu.cols() > 0) {
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(Vu);
-    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(4, Vu.cols());
-    for (Eigen::Index j = 0; j < Q.cols(); ++j) {
-      const Vec4 v = Q.col(j);
+    Eigen::FullPivLU<Mat3> lu(H.topLeftCorner<3, 3>());
+    if (!lu.isInvertible()) return out;
+    const Mat4 S = H.bottomRightCorner<4, 4>() - H.bottomLeftCorner<4, 3>() * lu.solve(H.topRightCorner<3, 4>());
+    Eigen::SelfAdjointEigenSolver<Mat4> es(S);
+    for (int i = 0; i < 4; ++i) {
+      if (es.eigenvalues()(i) >= cfg.min_info) continue;
+      const Vec4 v = es.eigenvectors().col(i);
       H.bottomRightCorner<4, 4>() += v * v.transpose() / prior_variance(v, cfg, L);
     }
   }
