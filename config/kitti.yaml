@@ -40,7 +40,7 @@ daemon:
   memory:
     lock: false
   rings:
-    scan_slots: 4
+    scan_slots: 8
     frame_slots: 16
     sample_slots: 16
     command_slots: 16

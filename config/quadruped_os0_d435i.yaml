@@ -43,7 +43,8 @@ daemon:
   memory:
     lock: true                        # mlockall(MCL_CURRENT|MCL_FUTURE) after allocating pools
   rings:
-    scan_slots: 4                     # preallocated LidarScan slots (LiDAR receive thread -> LiDAR front end)
+    scan_slots: 8                     # preallocated LidarScan slots (LiDAR receive thread -> LiDAR front end);
+                                      # 0.8 s at 10 Hz: absorbs front-end bursts (a dropped scan is a gap in the odometry)
     frame_slots: 16                   # preallocated camera frame slots (absorb a GP-init run in the calibration thread)
     sample_slots: 16                  # LiDAR front-end results (front-end thread -> calibration)
     command_slots: 16                 # CAN commands (CAN thread -> calibration)

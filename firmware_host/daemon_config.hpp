@@ -49,7 +49,7 @@ struct DaemonConfig {
   ThreadSettings lidar_frontend_thread{rt::SchedPolicy::kOther, 0, 0, -1};
   ThreadSettings calibration_thread{rt::SchedPolicy::kOther, 0, 5, -1};
   bool lock_memory = false;
-  int scan_slots = 4;
+  int scan_slots = 8;  // 0.8 s of 10 Hz scans: a calibrator needs every scan (a gap breaks the odometry), not low latency
   int frame_slots = 16;
   int sample_slots = 16;  // LiDAR front-end results (front-end thread -> calibration)
   int command_slots = 16;

@@ -61,7 +61,7 @@ TEST(DaemonConfig, DefaultsWhenKeysAreAbsent) {
   const DaemonConfig c = parse_daemon_config("daemon: {}\n", "x.yaml");
   EXPECT_TRUE(c.auto_start);
   EXPECT_EQ(c.can_period_ms, 100);
-  EXPECT_EQ(c.scan_slots, 4);
+  EXPECT_EQ(c.scan_slots, 8);
   EXPECT_EQ(c.lidar_source, "");
 }
 
