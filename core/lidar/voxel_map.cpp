@@ -163,11 +163,33 @@ int VoxelMap::nearest(const Point& q, int k, float max_dist2, Point* out, float*
   const std::int32_t dx = (fx - static_cast<float>(kx)) < 0.5f ? -1 : 1;
   const std::int32_t dy = (fy - static_cast<float>(ky)) < 0.5f ? -1 : 1;
   const std::int32_t dz = (fz - static_cast<float>(kz)) < 0.5f ? -1 : 1;
+  // The 2x2x2 voxels nearest the query. The table and the point pool are far larger than the cache,
+  // so each probe and each voxel's points is a memory access of its own: issue all eight hash slots'
+  // loads first, then all found voxels' points, and only then walk them (same order, same result).
+  Key keys[8];
+  std::uint32_t slot[8], voxel[8];
   for (int i = 0; i < 8; ++i) {
-    const Key key{kx + ((i & 1) ? dx : 0), ky + ((i & 2) ? dy : 0), kz + ((i & 4) ? dz : 0)};
-    const std::uint32_t v = find(key);
+    keys[i] = Key{kx + ((i & 1) ? dx : 0), ky + ((i & 2) ? dy : 0), kz + ((i & 4) ? dz : 0)};
+    slot[i] = hash(keys[i]);
+    __builtin_prefetch(&slots_[slot[i]]);
+  }
+  const std::size_t stride = static_cast<std::size_t>(max_points_);
+  for (int i = 0; i < 8; ++i) {
+    std::uint32_t s = slot[i];
+    voxel[i] = kNone;
+    while (slots_[s].voxel != kNone) {
+      if (slots_[s].key == keys[i]) {
+        voxel[i] = slots_[s].voxel;
+        __builtin_prefetch(&points_[static_cast<std::size_t>(voxel[i]) * stride]);
+        break;
+      }
+      s = (s + 1) & mask_;
+    }
+  }
+  for (int i = 0; i < 8; ++i) {
+    const std::uint32_t v = voxel[i];
     if (v == kNone) continue;
-    const Point* pts = &points_[static_cast<std::size_t>(v) * static_cast<std::size_t>(max_points_)];
+    const Point* pts = &points_[static_cast<std::size_t>(v) * stride];
     for (int j = 0; j < counts_[v]; ++j) {
       const float d2 = (pts[j] - q).squaredNorm();
       if (d2 >= max_dist2) continue;
