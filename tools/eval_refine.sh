@@ -7,6 +7,10 @@
 # converged (error > 5 cm or > 1 deg on any axis; must be 0).
 #   tools/eval_refine.sh [BUILD_DIR] [SEEDS] [FRAMES]       e.g. tools/eval_refine.sh build "1 2 3 4 5" 60
 # PRESETS="car_urban car_rural" limits the presets; KEEP=1 keeps the work folder (printed).
+# REUSE=<folder> calibrates the simulations already in <folder>/<preset>_<seed>[_<degrade>] (made by an
+# earlier KEEP=1 run or by `galibr sim`) instead of simulating; CAMERA_FRAMES=N passes --max-frames N
+# to `galibr calibrate` (e.g. one 200-scan simulation calibrated on its first 60 / 120 / 200 scans);
+# CALIBRATE_FLAGS="--no-basin-search" adds flags to `galibr calibrate`.
 # DEGRADE="none drop blur bump noise" runs each preset x seed once per listed degradation (`galibr
 # sim` options, core/sim/degradation.hpp; default "none"):
 #   drop  - 20 % of the camera frames dropped at random      (--drop-rate 0.2)
@@ -44,15 +48,27 @@ for p in $PRESETS; do
   for s in $SEEDS; do
    for g in $DEGRADE; do
     d="$WORK/${p}_${s}_$g"
+    if [ -n "${REUSE:-}" ]; then
+      src="$REUSE/${p}_${s}_$g"; [ -d "$src" ] || src="$REUSE/${p}_${s}"
+      [ -d "$src/kitti" ] || { echo "no simulation in $src" >&2; continue; }
+      mkdir -p "$d"
+      for f in "$src"/*; do [ "$(basename "$f")" = result.yaml ] || ln -sfn "$(realpath "$f")" "$d/$(basename "$f")"; done
+    fi
     extra=()
     n=$FRAMES
     [ "$FRAMES" != "0" ] && extra=(--frames "$FRAMES")
     [ "$FRAMES" = "0" ] && n=$(default_frames "$p")
     # shellcheck disable=SC2207
     flags=($(degrade_flags "$g" "$n"))
-    "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" --no-recording "${extra[@]}" "${flags[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s $g" >&2; continue; }
+    if [ -z "${REUSE:-}" ]; then
+      "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" --no-recording "${extra[@]}" "${flags[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s $g" >&2; continue; }
+    fi
+    cal_extra=()
+    [ -n "${CAMERA_FRAMES:-}" ] && cal_extra=(--max-frames "$CAMERA_FRAMES")
+    # shellcheck disable=SC2206
+    [ -n "${CALIBRATE_FLAGS:-}" ] && cal_extra+=($CALIBRATE_FLAGS)
     t0=$(date +%s.%N)
-    "$GALIBR" calibrate "$d/kitti" -o "$d/result.yaml" --progress-every 0 2> "$d.cal.log" || true
+    "$GALIBR" calibrate "$d/kitti" -o "$d/result.yaml" --progress-every 0 "${cal_extra[@]}" 2> "$d.cal.log" || true
     t1=$(date +%s.%N)
     "$GALIBR" eval "$d/result.yaml" --truth "$d/truth.yaml" --json > "$d.eval.json" 2> "$d.eval.log" || true
     if [ -f "$d/truth_after_bump.yaml" ]; then
@@ -88,6 +104,12 @@ try:
         T = [[float(q["refine_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
         truths = [d + "/truth.yaml"] + ([d + "/truth_after_bump.yaml"] if os.path.exists(d + "/truth_after_bump.yaml") else [])
         row["refined"] = min((err_of(T, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        for h in ("a", "b"):  # the two halves of the subset check, against the same truth
+            if "refine_half_%s_T_00" % h in q:
+                Th = [[float(q["refine_half_%s_T_%d%d" % (h, r_, c_)]) for c_ in range(4)] for r_ in range(3)]
+                row["half_" + h] = min((err_of(Th, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        row["keyframes"] = int(q.get("refine_keyframes", -1))
+        row["inliers"] = int(q.get("refine_inliers", -1))
         if "refine_time_offset_ms" in q:
             row["dt_ms"] = [float(q["refine_time_offset_ms"]), float(q.get("refine_time_offset_sigma_ms", -1))]
         row["halves_cm_deg"] = [100 * float(q.get("refine_subset_translation_m", -0.01)), float(q.get("refine_subset_rotation_deg", -1))]
@@ -124,6 +146,10 @@ for r in rows:
         print("%-17s %4s %-6s %-36s | %s | sigma %s | halves %.1f cm %.2f deg | dt %s ms" % ("", "", "", "  refined (confirmed or not)",
               f6(r["refined"]), f6(r["sigma_cm_deg"]), r["halves_cm_deg"][0], r["halves_cm_deg"][1],
               "%.2f +- %.2f" % tuple(r["dt_ms"]) if "dt_ms" in r else "-"))
+        for h in ("a", "b"):
+            if "half_" + h in r:
+                print("%-17s %4s %-6s %-36s | %s | keyframes %d inliers %d" % ("", "", "", "  half " + h, f6(r["half_" + h]),
+                      r.get("keyframes", -1), r.get("inliers", -1)))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))

@@ -525,7 +525,7 @@ struct Calibrator::Impl {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init);
+    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init, gp.sigma);
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -99,6 +100,48 @@ void build_lines(const std::vector<LineSegment>& found, const CameraIntrinsics& 
   out.visit.assign(out.segs.size(), -1);
 }
 
+// Orientation-binned distance transforms of one keyframe's segments (basin search): half
+// resolution, kChamferBins bins of segment direction over 180 deg; a segment is drawn into its own
+// bin and the nearer neighbouring one, so a point looks up the bin of its tangent and finds the
+// segments within about +-1 bin of it. Stored as uint8, distance in full-resolution px x 8
+// (capped at 31.9 px; the search truncates far below that).
+constexpr int kChamferBins = 4;
+constexpr int kChamferScale = 2;
+struct ChamferMaps {
+  std::array<cv::Mat, kChamferBins> dt;  // CV_8U, kChamferScale x smaller than the image
+};
+
+int chamfer_bin(double dx, double dy, double* frac) {
+  double a = std::atan2(dy, dx);
+  if (a < 0) a += M_PI;
+  if (a >= M_PI) a -= M_PI;
+  const double u = a / (M_PI / kChamferBins);
+  const int b = std::min(kChamferBins - 1, static_cast<int>(u));
+  if (frac != nullptr) *frac = u - b;
+  return b;
+}
+
+void build_chamfer(const KeyframeLines& L, const CameraIntrinsics& K, ChamferMaps& out) {
+  const int w = (K.width + kChamferScale - 1) / kChamferScale, h = (K.height + kChamferScale - 1) / kChamferScale;
+  std::array<cv::Mat, kChamferBins> mask;
+  for (auto& m : mask) m = cv::Mat(h, w, CV_8U, cv::Scalar(255));
+  for (const Seg& g : L.segs) {
+    double frac = 0;
+    const int b = chamfer_bin(g.d.x(), g.d.y(), &frac);
+    const int nb = (b + (frac < 0.5 ? kChamferBins - 1 : 1)) % kChamferBins;
+    const Eigen::Vector2d e = g.a + g.length * g.d;
+    const cv::Point p0(static_cast<int>(std::lround(g.a.x() / kChamferScale)), static_cast<int>(std::lround(g.a.y() / kChamferScale)));
+    const cv::Point p1(static_cast<int>(std::lround(e.x() / kChamferScale)), static_cast<int>(std::lround(e.y() / kChamferScale)));
+    cv::line(mask[static_cast<std::size_t>(b)], p0, p1, cv::Scalar(0), 1);
+    cv::line(mask[static_cast<std::size_t>(nb)], p0, p1, cv::Scalar(0), 1);
+  }
+  cv::Mat d;
+  for (int b = 0; b < kChamferBins; ++b) {
+    cv::distanceTransform(mask[static_cast<std::size_t>(b)], d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    d.convertTo(out.dt[static_cast<std::size_t>(b)], CV_8U, 8.0 * kChamferScale);  // saturates at 255
+  }
+}
+
 // Nearest compatible segment within `radius` of pixel p (tangent t); -1 when none.
 int associate(KeyframeLines& L, const Eigen::Vector2d& p, const Eigen::Vector2d& t, double radius,
               double cos_angle, double end_margin) {
@@ -135,6 +178,10 @@ struct Problem {
   std::vector<int> kf_ids;  // which keyframes take part
   bool estimate_dt = false;  // the time offset is a parameter (else held at 0)
   double prior_lambda = 0;   // LM weight of the time-offset prior (px^2 / s^2)
+  // Basin search (RefineConfig::basin_search): per-keyframe chamfer maps and the search range per
+  // camera translation axis (0 = axis not searched); no search when every range is 0.
+  const std::vector<ChamferMaps>* chamfer = nullptr;
+  Vec3 search_range_m = Vec3::Zero();
 };
 
 struct Linearisation {
@@ -274,7 +321,73 @@ struct SolveOutcome {
   int iterations = 0;
   int levels = 0;
   std::vector<LevelStats> level_stats;
+  bool searched = false;
+  Vec3 search_offset = Vec3::Zero();
+  int search_candidates = 0;
 };
+
+// Basin search: the camera-frame translation offset, over P.search_range_m, minimising the
+// truncated chamfer cost of the samples at T (mean over points of min(d, tau)^2, tau for points
+// off the image or behind the camera). Coarse grid over the whole range, then a fine grid around
+// the coarse best. Returns the offset; *candidates counts the costs evaluated.
+Vec3 basin_search(const Problem& P, const Isometry3& T, const LevelState& st, int* candidates) {
+  const RefineConfig& c = *P.config;
+  const CameraIntrinsics& K = *P.K;
+  struct Pt {
+    Eigen::Vector3d q;  // camera frame at T
+    int kf = 0, bin = 0;
+  };
+  std::vector<Pt> pts;
+  for (std::size_t i = 0; i < st.samples.size(); ++i) {
+    const auto& S = st.samples[i];
+    const int cap = std::max(1, c.basin_search_points_per_keyframe);
+    const double stride = S.size() > static_cast<std::size_t>(cap) ? static_cast<double>(S.size()) / cap : 1.0;
+    for (double x = 0; x < static_cast<double>(S.size()); x += stride) {
+      const EdgeSample& e = S[static_cast<std::size_t>(x)];
+      pts.push_back({T * e.p, P.kf_ids[i], chamfer_bin(e.tangent.x(), e.tangent.y(), nullptr)});
+    }
+  }
+  *candidates = 0;
+  if (pts.empty()) return Vec3::Zero();
+  const double tau = c.basin_search_truncation_px, tau2 = tau * tau;
+  auto cost = [&](const Vec3& off) {
+    double sum = 0;
+    for (const Pt& p : pts) {
+      const Eigen::Vector3d q = p.q + off;
+      if (q.z() < 0.1) { sum += tau2; continue; }
+      const double u = (K.fx * q.x() / q.z() + K.cx) / kChamferScale, v = (K.fy * q.y() / q.z() + K.cy) / kChamferScale;
+      const cv::Mat& m = (*P.chamfer)[static_cast<std::size_t>(p.kf)].dt[static_cast<std::size_t>(p.bin)];
+      const int x = static_cast<int>(u), y = static_cast<int>(v);
+      if (u < 0 || v < 0 || x >= m.cols || y >= m.rows) { sum += tau2; continue; }
+      const double d = std::min(tau, m.at<std::uint8_t>(y, x) / 8.0);
+      sum += d * d;
+    }
+    ++*candidates;
+    return sum / static_cast<double>(pts.size());
+  };
+  // Grid over the searched axes around `centre`: +-n steps of `step` (n per axis from `half`).
+  auto grid = [&](const Vec3& centre, const Vec3& half, double step, Vec3* best, double* best_cost) {
+    int n[3];
+    for (int a = 0; a < 3; ++a) n[a] = half(a) > 0 ? static_cast<int>(std::floor(half(a) / step + 1e-9)) : 0;
+    for (int i = -n[0]; i <= n[0]; ++i)
+      for (int j = -n[1]; j <= n[1]; ++j)
+        for (int k = -n[2]; k <= n[2]; ++k) {
+          const Vec3 off = centre + step * Vec3(i, j, k);
+          const double cc = cost(off);
+          if (cc < *best_cost) {
+            *best_cost = cc;
+            *best = off;
+          }
+        }
+  };
+  Vec3 best = Vec3::Zero();
+  double best_cost = cost(best);
+  grid(Vec3::Zero(), P.search_range_m, c.basin_search_coarse_step_m, &best, &best_cost);
+  Vec3 fine_half = Vec3::Zero();
+  for (int a = 0; a < 3; ++a) fine_half(a) = P.search_range_m(a) > 0 ? c.basin_search_coarse_step_m : 0.0;
+  grid(best, fine_half, c.basin_search_fine_step_m, &best, &best_cost);
+  return best;
+}
 
 // Coarse-to-fine from T_init over every level.
 SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
@@ -282,9 +395,18 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
   SolveOutcome out;
   Isometry3 T = T_init;
   double dt = 0;
+  const bool search = P.config->basin_search && P.chamfer != nullptr && (P.search_range_m.array() > 0).any();
   for (double radius : c.search_radii_px) {
     LevelState st;
     extract_samples(P, T, dt, st);  // occlusion edges recomputed with the current estimate
+    if (search && !out.searched && radius <= c.rotation_only_above_px) {
+      // First level that moves the translation: search the weak axes first (the rotation-only
+      // levels before it have aligned the rotation), then extract the edges again there.
+      out.search_offset = basin_search(P, T, st, &out.search_candidates);
+      out.searched = true;
+      T.translation() += out.search_offset;
+      extract_samples(P, T, dt, st);
+    }
     const double k = std::max(c.huber_min_px, c.huber_fraction * radius);
     double lambda = 1e-3;
     const int iterations_before = out.iterations;
@@ -518,6 +640,12 @@ double rotation_angle(const Mat3& R) { return Eigen::AngleAxisd(R).angle(); }
 
 RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& K,
                               const std::vector<RefineKeyframe>& keyframes, const Isometry3& T_init) {
+  return refine_extrinsic(config, K, keyframes, T_init, std::array<double, 6>{{0, 0, 0, 0, 0, 0}});
+}
+
+RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& K,
+                              const std::vector<RefineKeyframe>& keyframes, const Isometry3& T_init,
+                              const std::array<double, 6>& start_sigma) {
   RefineResult res;
   res.T_camera_lidar = T_init;
   res.T_half_a = res.T_half_b = T_init;
@@ -568,8 +696,23 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
       cells[i] = ex.choose_cell_size(K, keyframes[i].points, T_init);
   }
   P.cell_px = &cells;
+  // Basin search over the start's weak translation axes.
+  std::vector<ChamferMaps> chamfer;
+  for (int a = 0; a < 3; ++a) {
+    const double s = start_sigma[static_cast<std::size_t>(a)];
+    if (config.basin_search && std::isfinite(s) && s > config.basin_search_min_sigma_m)
+      P.search_range_m(a) = std::min(config.basin_search_range_sigma * s, config.basin_search_max_m);
+  }
+  if ((P.search_range_m.array() > 0).any()) {
+    chamfer.resize(keyframes.size());
+    for (std::size_t i = 0; i < keyframes.size(); ++i) build_chamfer(lines[i], K, chamfer[i]);
+    P.chamfer = &chamfer;
+  }
 
   const SolveOutcome full = solve(P, T_init);
+  res.basin_searched = full.searched;
+  res.basin_offset_m = full.search_offset;
+  res.basin_candidates = full.search_candidates;
   const Uncertainty u = uncertainty(P, full);
   res.T_camera_lidar = full.T;
   res.time_offset_estimated = P.estimate_dt;
@@ -648,6 +791,7 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   res.reason = v.reason;
 
   auto& q = res.quality;
+  static const char* const axes3[3] = {"x", "y", "z"};
   q["refine_edge_points"] = f.edge_points;
   q["refine_inliers"] = f.inliers;
   q["refine_inlier_ratio"] = f.inlier_ratio;
@@ -655,6 +799,11 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   q["refine_residual_px"] = f.residual_px;
   q["refine_min_normalised_eigenvalue"] = u.min_eig;
   q["refine_levels"] = full.levels;
+  q["refine_keyframes"] = res.keyframes_used;
+  if (res.basin_searched) {
+    q["refine_basin_candidates"] = res.basin_candidates;
+    for (int a = 0; a < 3; ++a) q[std::string("refine_basin_offset_") + axes3[a] + "_m"] = res.basin_offset_m(a);
+  }
   q["refine_time_offset_estimated"] = P.estimate_dt ? 1 : 0;
   if (P.estimate_dt) {
     q["refine_time_offset_ms"] = 1e3 * full.dt;
@@ -673,6 +822,13 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c)
       q["refine_T_" + std::to_string(r) + std::to_string(c)] = full.T.matrix()(r, c);
+  // The two halves' extrinsics likewise (evaluation: is the full solution right and the halves weak?).
+  if (f.subset_checked)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        q["refine_half_a_T_" + std::to_string(r) + std::to_string(c)] = res.T_half_a.matrix()(r, c);
+        q["refine_half_b_T_" + std::to_string(r) + std::to_string(c)] = res.T_half_b.matrix()(r, c);
+      }
   return res;
 }
 

@@ -93,6 +93,24 @@ struct RefineConfig {
   // residuals' own scale and the cluster sandwich (see uncertainty()).
   double time_offset_prior_px = 1.0;
   double max_time_offset_step_s = 0.005;  // trust region of one LM step on dt
+  // Basin search over the start's weak translation axes (refine_extrinsic with a start sigma).
+  // GP-init gives the horizontal lever arm as a zero prior with a large sigma (~0.5 m per LiDAR
+  // axis): 40 cm forward is 15-25 px at the image sides on near objects, outside the basin of the
+  // point-to-line LM. After the rotation-only levels, every camera-frame translation axis whose
+  // start sigma exceeds basin_search_min_sigma_m is searched over +-basin_search_range_sigma sigma
+  // (at most +-basin_search_max_m) by a truncated, orientation-binned chamfer cost of the level's
+  // edge points against the image segments (distance transforms, no association), first on a grid
+  // of basin_search_coarse_step_m, then of basin_search_fine_step_m around the best; the finer
+  // levels start from the best. The halves of the subset check run the same search from their own
+  // displaced starts, so their agreement still tests the data, not the search.
+  bool basin_search = true;
+  double basin_search_min_sigma_m = 0.05;
+  double basin_search_range_sigma = 2.0;
+  double basin_search_max_m = 1.0;
+  double basin_search_coarse_step_m = 0.10;
+  double basin_search_fine_step_m = 0.025;
+  double basin_search_truncation_px = 8.0;  // chamfer distance cap (a point farther is "no edge")
+  int basin_search_points_per_keyframe = 600;
 };
 
 // What one coarse-to-fine level ended with (diagnostics).
@@ -127,6 +145,11 @@ struct RefineResult {
   int levels_run = 0;
   int iterations = 0;
   std::vector<LevelStats> level_stats;  // full problem, one per level run
+  // Basin search of the full problem (when run): the translation offset it chose (camera frame, m,
+  // left perturbation after the rotation-only levels) and the candidates it scored.
+  bool basin_searched = false;
+  Vec3 basin_offset_m = Vec3::Zero();
+  int basin_candidates = 0;
   Isometry3 T_half_a = Isometry3::Identity();  // subset check results (when run)
   Isometry3 T_half_b = Isometry3::Identity();
   std::map<std::string, double> quality;  // flat figures for CalibrationResult::quality
@@ -135,6 +158,12 @@ struct RefineResult {
 RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& intrinsics,
                               const std::vector<RefineKeyframe>& keyframes,
                               const Isometry3& T_camera_lidar_init);
+// The same with the start's 1-sigma per axis (x y z m, roll pitch yaw rad; camera axes of the error,
+// as RefineResult::sigma): translation axes above config.basin_search_min_sigma_m are searched
+// (RefineConfig::basin_search). The overload above searches nothing.
+RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics& intrinsics,
+                              const std::vector<RefineKeyframe>& keyframes,
+                              const Isometry3& T_camera_lidar_init, const std::array<double, 6>& start_sigma);
 
 // Copies status, reason and quality into a CalibrationResult; T, sigma and translation sources
 // ("edges") only when converged (otherwise the earlier estimate is kept and the reason says why).
