@@ -10,7 +10,7 @@
 # REUSE=<folder> calibrates the simulations already in <folder>/<preset>_<seed>[_<degrade>] (made by an
 # earlier KEEP=1 run or by `galibr sim`) instead of simulating; CAMERA_FRAMES=N passes --max-frames N
 # to `galibr calibrate` (e.g. one 200-scan simulation calibrated on its first 60 / 120 / 200 scans);
-# CALIBRATE_FLAGS="--no-basin-search" adds flags to `galibr calibrate`.
+# CALIBRATE_FLAGS="--basin-search" adds flags to `galibr calibrate`.
 # DEGRADE="none drop blur bump noise" runs each preset x seed once per listed degradation (`galibr
 # sim` options, core/sim/degradation.hpp; default "none"):
 #   drop  - 20 % of the camera frames dropped at random      (--drop-rate 0.2)

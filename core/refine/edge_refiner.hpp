@@ -103,7 +103,11 @@ struct RefineConfig {
   // of basin_search_coarse_step_m, then of basin_search_fine_step_m around the best; the finer
   // levels start from the best. The halves of the subset check run the same search from their own
   // displaced starts, so their agreement still tests the data, not the search.
-  bool basin_search = true;
+  // Off by default: on fresh car simulations it brought the full solution's forward error from
+  // 17-40 cm to 0.2-0.7 cm, but on KITTI (no initial guess) it took both halves into the same
+  // x/heading-coupled minimum (x 5.9 cm, heading 0.44 deg) and that was reported converged; searched
+  // before the rotation-only level instead, KITTI still ended 5.2 cm off (not converged).
+  bool basin_search = false;
   double basin_search_min_sigma_m = 0.05;
   double basin_search_range_sigma = 2.0;
   double basin_search_max_m = 1.0;

@@ -204,6 +204,31 @@ TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   }
 }
 
+// Basin search (RefineConfig::basin_search, opt-in): from a GP-init-like start, rotation close but
+// the horizontal lever arm 40 cm forward and 15 cm sideways off with a large sigma on those axes,
+// the search finds the forward offset (measured: -0.375 m of the -0.40 m needed; sideways it chose 0)
+// and the refinement ends within 1 cm (0.38 / 0.06 / 0.63 cm). The vertical axis (small sigma) is not
+// searched. On these near, rich boxes the LM alone also gets there (0.38 / 0.05 / 0.62 cm measured):
+// the test checks what the search chooses, not that it is needed here (the simulator runs, README).
+TEST(Refine, BasinSearchPullsInAForwardLeverArmErrorOfGpInitSize) {
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const auto kfs = box_scene(K, T_true, 8, 7);
+  const Isometry3 T0 = perturb(T_true, Vec3(0.15, 0.0, 0.40), Vec3(deg2rad(0.2), deg2rad(-0.2), deg2rad(0.1)));
+  RefineConfig cfg;
+  cfg.basin_search = true;
+  const std::array<double, 6> sigma{{0.5, 0.02, 0.5, deg2rad(0.3), deg2rad(0.3), deg2rad(0.3)}};
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0, sigma);
+  ASSERT_TRUE(r.basin_searched);
+  EXPECT_EQ(r.basin_offset_m.y(), 0.0) << "an axis with a small start sigma is not searched";
+  EXPECT_NEAR(r.basin_offset_m.z(), -0.40, 0.08);  // the forward error, outside the LM's basin
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_true);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(e.translation[i]), 0.010) << "axis " << i;
+  std::printf("[basin search] offset %.3f %.3f %.3f m; error %.2f %.2f %.2f cm\n", r.basin_offset_m.x(),
+              r.basin_offset_m.y(), r.basin_offset_m.z(), 100 * e.translation.x(), 100 * e.translation.y(),
+              100 * e.translation.z());
+}
+
 TEST(Refine, FeaturelessSceneIsRejectedWithNoEdges) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T = truth_extrinsic();

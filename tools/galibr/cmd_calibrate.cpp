@@ -64,13 +64,13 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
 
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
         int max_frames, int progress_every, const std::string& vo, bool online, bool halves_from_solution,
-        bool no_basin_search, int refine_keyframes) {
+        bool basin_search, int refine_keyframes) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
   cfg.pipeline.conclude_online = online;
   cfg.refine.subset_start_from_solution = halves_from_solution;
-  cfg.refine.basin_search = !no_basin_search;
+  cfg.refine.basin_search = basin_search;
   if (refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
@@ -162,7 +162,7 @@ const bool registered = galibr::tools::register_command(
        auto vo = std::make_shared<std::string>();
        auto online = std::make_shared<bool>(false);
        auto halves = std::make_shared<bool>(false);
-       auto no_search = std::make_shared<bool>(false);
+       auto basin_search = std::make_shared<bool>(false);
        auto refine_kfs = std::make_shared<int>(0);
        app.add_option("dataset", *dataset, "Sequence folder")->required();
        app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
@@ -176,13 +176,13 @@ const bool registered = galibr::tools::register_command(
        app.add_flag("--halves-from-solution", *halves,
                     "Refinement stability check: start the two keyframe halves around the full solution "
                     "(displaced +-4 cm / 0.2 deg), not around GP-init");
-       app.add_flag("--no-basin-search", *no_search,
-                    "Refinement: do not search GP-init's weak translation axes before the fine levels "
-                    "(RefineConfig::basin_search; for comparisons)");
+       app.add_flag("--basin-search", *basin_search,
+                    "Refinement: search GP-init's weak translation axes before the fine levels "
+                    "(RefineConfig::basin_search, off by default: see edge_refiner.hpp)");
        app.add_option("--refine-keyframes", *refine_kfs,
                       "Refinement keyframe budget (pipeline.max_refine_keyframes; 0 = default)");
        return [=] {
-         return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves, *no_search,
+         return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves, *basin_search,
                     *refine_kfs);
        };
      }});
