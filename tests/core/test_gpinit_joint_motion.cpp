@@ -3,6 +3,7 @@
 // of the camera's motion direction against the LiDAR's along the window carries the forward lever arm.
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
+#include "tests/core/gpinit_test_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,21 +16,8 @@ using geometry::rad2deg;
 
 namespace {
 
-Isometry3 make_T_camera_lidar(const Vec3& rpy_deg, const Vec3& t_l_c) {
-  Mat3 R_l_c0;
-  R_l_c0.col(0) = -Vec3::UnitY();
-  R_l_c0.col(1) = -Vec3::UnitZ();
-  R_l_c0.col(2) = Vec3::UnitX();
-  Isometry3 T_l_c = Isometry3::Identity();
-  T_l_c.linear() = geometry::rpy_to_rotation(rpy_deg * geometry::kPi / 180) * R_l_c0;
-  T_l_c.translation() = t_l_c;
-  return T_l_c.inverse();
-}
-
-Vec3 perturb(const Vec3& d, double sigma, std::mt19937& rng) {
-  std::normal_distribution<double> n(0, sigma);
-  return (d + Vec3(n(rng), n(rng), n(rng))).normalized();
-}
+using test::make_T_camera_lidar;
+using test::perturb;
 
 // A rig on flat ground (LiDAR 1.5 m high), 0.3 m keyframe steps, heading change per step from
 // `turn_deg(k)`; the camera poses carry `cam_noise_m` of position noise (SfM step noise: ~0.3 deg of

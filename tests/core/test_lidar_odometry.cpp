@@ -86,6 +86,25 @@ TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
   EXPECT_NEAR(run.results.back().angular_velocity.z(), rate, deg2rad(3.0));
 }
 
+// A wide-FoV sensor (64 lines, -45..+45 deg), as on a quadruped.
+test::SpinningLidar wide_fov_lidar() {
+  test::SpinningLidar lidar;
+  lidar.rings = 64;
+  lidar.min_elevation_deg = -45;
+  lidar.max_elevation_deg = 45;
+  lidar.range_noise = 0.01;
+  return lidar;
+}
+
+// Low sensor (0.5 m), walking 0.8 m/s with 2 Hz bobbing (2 cm) and 2 deg roll/pitch wobble.
+Isometry3 gait_pose(double t) {
+  const double ph = 2 * geometry::kPi * 2.0 * t;
+  Isometry3 T = Isometry3::Identity();
+  T.translation() = Vec3(0.8 * t, 0.0, 0.5 + 0.02 * std::sin(ph));
+  T.linear() = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.02 * t));
+  return T;
+}
+
 // A wide-FoV sensor (64 lines, -45..+45 deg) low above the ground (0.5 m), no gait: its upward lines
 // meet the yard's walls and corners far away, where one scan line's points bend over a crease and
 // their PCA plane is the line's cone, not the surface. Such planes moved with the sensor and drifted
@@ -93,11 +112,7 @@ TEST(LidarOdometry, DeskewMattersUnderFastRotation) {
 // scan lines (on by default since the fourth session, see OdometryConfig).
 TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
   const test::Scene scene = test::make_yard_scene(5);
-  test::SpinningLidar lidar;
-  lidar.rings = 64;
-  lidar.min_elevation_deg = -45;
-  lidar.max_elevation_deg = 45;
-  lidar.range_noise = 0.01;
+  const test::SpinningLidar lidar = wide_fov_lidar();
   const double v = 0.8;
   const test::PoseFn pose = [&](double t) {
     Isometry3 T = Isometry3::Identity();
@@ -123,19 +138,8 @@ TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
 TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
   // Low sensor (0.5 m), walking 0.8 m/s with 2 Hz bobbing (2 cm) and 2 deg roll/pitch wobble.
   const test::Scene scene = test::make_yard_scene(5);
-  test::SpinningLidar lidar;
-  lidar.rings = 64;
-  lidar.min_elevation_deg = -45;
-  lidar.max_elevation_deg = 45;
-  lidar.range_noise = 0.01;
-  const double v = 0.8;
-  const test::PoseFn pose = [&](double t) {
-    const double ph = 2 * geometry::kPi * 2.0 * t;
-    Isometry3 T = Isometry3::Identity();
-    T.translation() = Vec3(v * t, 0.0, 0.5 + 0.02 * std::sin(ph));
-    T.linear() = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.02 * t));
-    return T;
-  };
+  const test::SpinningLidar lidar = wide_fov_lidar();
+  const test::PoseFn pose = gait_pose;
   const OdoRun run = run_synthetic(scene, lidar, pose, 50, {});
   const Isometry3 err = run.truth.back().inverse() * run.est.back();
   const double dist = run.truth.back().translation().norm();
@@ -148,18 +152,8 @@ TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
 // updates converged, 0.59 m off after 50 scans; adaptive scale with 20 iterations: 31 of 49.
 TEST(LidarOdometry, GaitWobbleQuadrupedUpdateConvergesAndHoldsTranslation) {
   const test::Scene scene = test::make_yard_scene(5);
-  test::SpinningLidar lidar;
-  lidar.rings = 64;
-  lidar.min_elevation_deg = -45;
-  lidar.max_elevation_deg = 45;
-  lidar.range_noise = 0.01;
-  const test::PoseFn pose = [](double t) {
-    const double ph = 2 * geometry::kPi * 2.0 * t;
-    Isometry3 T = Isometry3::Identity();
-    T.translation() = Vec3(0.8 * t, 0.0, 0.5 + 0.02 * std::sin(ph));
-    T.linear() = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.02 * t));
-    return T;
-  };
+  const test::SpinningLidar lidar = wide_fov_lidar();
+  const test::PoseFn pose = gait_pose;
   const OdoRun run = run_synthetic(scene, lidar, pose, 50, {});
   int converged = 0;
   for (std::size_t k = 1; k < run.results.size(); ++k) converged += run.results[k].converged;
