@@ -37,25 +37,8 @@ std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate,
     g.stamp_ns = k * 100'000'000LL;
     g.T_world_lidar = T_w_l;
     g.T_world_camera = T_w_l * T_l_c;
-    const Isometry3 T_l_w = T_w_l.inverse();
-    g.lidar_plane_ok = true;
-    g.n_l = perturb(T_l_w.linear() * Vec3::UnitZ(), 0.002, rng);
-    g.d_l = 1.5;
-    for (double gx = 2; gx < 25; gx += 0.7)
-      for (double gy = -6; gy < 6; gy += 0.7) {
-        const Vec3 pw = T_w_l * Vec3(gx, gy, 0) ;
-        g.lidar_ground.push_back(T_l_w * Vec3(pw.x(), pw.y(), hn(rng) * 0.3));
-      }
-    const Isometry3 T_c_w = g.T_world_camera.inverse();
-    g.camera_plane_ok = true;
-    g.n_c = perturb(T_c_w.linear() * Vec3::UnitZ(), normal_noise_rad, rng);
-    g.d_c = g.T_world_camera.translation().z();
-    for (double gx = 3; gx < 15; gx += 1.0)
-      for (double gy = -3; gy < 3; gy += 1.0) {
-        const Vec3 pw = g.T_world_camera * Vec3(0, 0, gx) + Vec3(0, gy, 0);
-        g.camera_ground.push_back(T_c_w * Vec3(pw.x(), pw.y(), hn(rng)));
-      }
-    if (k < wrong_planes) g.n_c = (T_c_w.linear() * Vec3::UnitY()).normalized();  // a vehicle side
+    test::add_flat_ground_observations(g, normal_noise_rad, rng, hn);
+    if (k < wrong_planes) g.n_c = (g.T_world_camera.inverse().linear() * Vec3::UnitY()).normalized();  // a vehicle side
     out.push_back(std::move(g));
     // Varying turn rate (left and right) and speed: constant-curvature motion would leave the yaw
     // and the lever arm coupled (the classic hand-eye degeneracy).
