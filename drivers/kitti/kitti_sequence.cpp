@@ -20,19 +20,20 @@ namespace fs = std::filesystem;
 namespace {
 
 // KITTI names every file by its frame number (0000000005.png). The numbers of `files` in order, or
-// nothing when a name is not a number or the numbers do not increase.
-std::optional<std::vector<std::size_t>> frame_numbers(const std::vector<fs::path>& files) {
+// nothing when a name is not a number or the numbers do not increase (then *bad, when given, is the
+// index of the first such file).
+std::optional<std::vector<std::size_t>> frame_numbers(const std::vector<fs::path>& files, std::size_t* bad = nullptr) {
   std::vector<std::size_t> out;
   out.reserve(files.size());
   for (const fs::path& f : files) {
     const std::string stem = f.stem().string();
-    if (stem.empty() || stem.size() > 12 || !std::all_of(stem.begin(), stem.end(), [](unsigned char c) {
-          return std::isdigit(c) != 0;
-        }))
+    const bool digits = !stem.empty() && stem.size() <= 12 &&
+                        std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    if (!digits || (!out.empty() && std::stoul(stem) <= out.back())) {
+      if (bad) *bad = out.size();
       return std::nullopt;
-    const std::size_t n = std::stoul(stem);
-    if (!out.empty() && n <= out.back()) return std::nullopt;
-    out.push_back(n);
+    }
+    out.push_back(std::stoul(stem));
   }
   return out;
 }
@@ -86,13 +87,14 @@ class KittiSequence final : public Sequence {
     return f;
   }
 
-  // Common tail: nominal stamps when needed, rates, image size from the first image.
+  // A warning naming the numbers missing below the last one, if any.
   void warn_missing(const std::vector<std::size_t>& numbers, const std::string& dir, const std::string& what) {
     if (numbers.empty() || numbers.back() + 1 == numbers.size()) return;
     info_.warnings.push_back(dir + "/: " + what + " numbers " + missing_numbers(numbers, numbers.back() + 1) +
                              " missing: taken as dropped (" + what + "s paired with the other sensor by number)");
   }
 
+  // Common tail: nominal stamps when needed, rates, image size from the first image.
   void finish(const std::string& camera_dir_name, double nominal_rate_hz) {
     const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / nominal_rate_hz));
     if (frame_stamps_.empty() && scan_stamps_.empty()) {
@@ -215,21 +217,14 @@ std::unique_ptr<Sequence> open_kitti_odometry(const fs::path& dir, const OpenOpt
     for (const auto t : seq->frame_stamps_) seq->scan_stamps_.push_back(t - half);
     if (seq->images_.size() < seq->scans_.size()) {
       // Dropped camera frames: image NNNNNN.png is the frame of times.txt line NNNNNN.
+      std::size_t bad = 0;
+      const auto numbers = frame_numbers(seq->images_, &bad);
+      if (!numbers || numbers->back() >= seq->frame_stamps_.size())
+        throw InputError((numbers ? seq->images_.back() : seq->images_[bad]).string(),
+                         "with fewer images than scans, image names must be frame numbers below " +
+                             std::to_string(seq->frame_stamps_.size()) + " (times.txt lines)");
       std::vector<std::int64_t> stamps;
-      for (const fs::path& image : seq->images_) {
-        const std::string stem = image.stem().string();
-        std::size_t used = 0;
-        unsigned long index = 0;
-        try {
-          index = std::stoul(stem, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != stem.size() || stem.empty() || index >= seq->frame_stamps_.size())
-          throw InputError(image.string(), "with fewer images than scans, image names must be frame numbers below " +
-                                               std::to_string(seq->frame_stamps_.size()) + " (times.txt lines)");
-        stamps.push_back(seq->frame_stamps_[index]);
-      }
+      for (const std::size_t n : *numbers) stamps.push_back(seq->frame_stamps_[n]);
       seq->info_.warnings.push_back(cam_dir + "/ has " + std::to_string(seq->images_.size()) + " images for " +
                                     std::to_string(seq->scans_.size()) +
                                     " scans: missing frames are taken as dropped (images paired with times.txt by number)");
