@@ -79,6 +79,11 @@ std::vector<LidarScan> os0_scans() {
   return scans;
 }
 
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 template <typename Stage>
 void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& stage) {
   if (scans.empty()) {
@@ -100,8 +105,7 @@ void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& st
     benchmark::DoNotOptimize(stage.process(scans[k++]));
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::nth_element(ms.begin(), ms.begin() + static_cast<std::ptrdiff_t>(ms.size() / 2), ms.end());
-  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["median_ms"] = median(ms);
   state.counters["points"] = static_cast<double>(scans[0].points.size());
 }
 
@@ -167,10 +171,6 @@ void stages(benchmark::State& state, const std::vector<LidarScan>& scans) {
     benchmark::DoNotOptimize(clusters.clusters().size());
     t_clusters.push_back(cpu_ms() - t0);
   }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   state.counters["odometry_ms"] = median(t_odo);
   state.counters["travel_ms"] = median(t_travel);
   state.counters["plane_ms"] = median(t_plane);
