@@ -64,8 +64,9 @@ std::uint32_t VoxelMap::hash(const Key& k) const {
   return x & mask_;
 }
 
-std::uint32_t VoxelMap::find(const Key& k) const {
-  std::uint32_t s = hash(k);
+std::uint32_t VoxelMap::find(const Key& k) const { return find_from(k, hash(k)); }
+
+std::uint32_t VoxelMap::find_from(const Key& k, std::uint32_t s) const {
   while (true) {
     const Slot& slot = slots_[s];
     if (slot.voxel == kNone) return kNone;
@@ -175,16 +176,8 @@ int VoxelMap::nearest(const Point& q, int k, float max_dist2, Point* out, float*
   }
   const std::size_t stride = static_cast<std::size_t>(max_points_);
   for (int i = 0; i < 8; ++i) {
-    std::uint32_t s = slot[i];
-    voxel[i] = kNone;
-    while (slots_[s].voxel != kNone) {
-      if (slots_[s].key == keys[i]) {
-        voxel[i] = slots_[s].voxel;
-        __builtin_prefetch(&points_[static_cast<std::size_t>(voxel[i]) * stride]);
-        break;
-      }
-      s = (s + 1) & mask_;
-    }
+    voxel[i] = find_from(keys[i], slot[i]);
+    if (voxel[i] != kNone) __builtin_prefetch(&points_[static_cast<std::size_t>(voxel[i]) * stride]);
   }
   for (int i = 0; i < 8; ++i) {
     const std::uint32_t v = voxel[i];

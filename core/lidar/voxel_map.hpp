@@ -64,6 +64,7 @@ class VoxelMap {
   Key key_of(const Point& p) const;
   std::uint32_t hash(const Key& k) const;
   std::uint32_t find(const Key& k) const;  // voxel index or kNone
+  std::uint32_t find_from(const Key& k, std::uint32_t slot) const;  // the same, probing from hash slot `slot`
   void erase_slot(std::uint32_t slot);
   void unlink(std::uint32_t v);
   void push_front(std::uint32_t v);
