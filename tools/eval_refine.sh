@@ -10,7 +10,9 @@
 # REUSE=<folder> calibrates the simulations already in <folder>/<preset>_<seed>[_<degrade>] (made by an
 # earlier KEEP=1 run or by `galibr sim`) instead of simulating; CAMERA_FRAMES=N passes --max-frames N
 # to `galibr calibrate` (e.g. one 200-scan simulation calibrated on its first 60 / 120 / 200 scans);
-# CALIBRATE_FLAGS="--basin-search" adds flags to `galibr calibrate`.
+# CALIBRATE_FLAGS="--basin-search" adds flags to `galibr calibrate` (also --estimate-time-offset,
+# --time-offset-sigma S, --refine-keyframes N, --refine-accumulate S). Each row with a subset check
+# prints the halves' combined model sigma and (a - b) / that sigma per axis.
 # DEGRADE="none drop blur bump noise" runs each preset x seed once per listed degradation (`galibr
 # sim` options, core/sim/degradation.hpp; default "none"):
 #   drop  - 20 % of the camera frames dropped at random      (--drop-rate 0.2)
@@ -101,6 +103,13 @@ try:
             pitch = math.degrees(-math.asin(max(-1.0, min(1.0, R[2][0]))))
             yaw = math.degrees(math.atan2(R[1][0], R[0][0]))
             return [abs(v) for v in [100 * t[0], 100 * t[1], 100 * t[2], roll, pitch, yaw]]
+        def err_of_signed(T, G):  # the same, signed
+            Rg = [[G[j][i] for j in range(3)] for i in range(3)]
+            tg = [-sum(Rg[i][j] * G[j][3] for j in range(3)) for i in range(3)]
+            R = [[sum(T[i][k] * Rg[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+            t = [sum(T[i][k] * tg[k] for k in range(3)) + T[i][3] for i in range(3)]
+            return [100 * t[0], 100 * t[1], 100 * t[2], math.degrees(math.atan2(R[2][1], R[2][2])),
+                    math.degrees(-math.asin(max(-1.0, min(1.0, R[2][0])))), math.degrees(math.atan2(R[1][0], R[0][0]))]
         T = [[float(q["refine_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
         truths = [d + "/truth.yaml"] + ([d + "/truth_after_bump.yaml"] if os.path.exists(d + "/truth_after_bump.yaml") else [])
         row["refined"] = min((err_of(T, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
@@ -108,6 +117,18 @@ try:
             if "refine_half_%s_T_00" % h in q:
                 Th = [[float(q["refine_half_%s_T_%d%d" % (h, r_, c_)]) for c_ in range(4)] for r_ in range(3)]
                 row["half_" + h] = min((err_of(Th, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        if "refine_half_a_sigma_0" in q and "half_a" in row and "half_b" in row:
+            # Each half's own model sigma and the signed per-axis difference of the halves over their
+            # combined sigma (noise: |d| ~ 1; a bias that differs between the halves: |d| >> 1).
+            unit = lambda i: 100.0 if i < 3 else math.degrees(1.0)
+            sa = [unit(i) * float(q["refine_half_a_sigma_%d" % i]) for i in range(6)]
+            sb = [unit(i) * float(q["refine_half_b_sigma_%d" % i]) for i in range(6)]
+            Ta = [[float(q["refine_half_a_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
+            Tb = [[float(q["refine_half_b_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
+            G = truth_T(d + "/truth.yaml")
+            ea, eb = err_of_signed(Ta, G), err_of_signed(Tb, G)  # a - b hardly depends on G
+            row["halves_sigma"] = [math.hypot(sa[i], sb[i]) for i in range(6)]
+            row["halves_d_over_sigma"] = [(ea[i] - eb[i]) / row["halves_sigma"][i] if row["halves_sigma"][i] > 0 else -1 for i in range(6)]
         row["keyframes"] = int(q.get("refine_keyframes", -1))
         row["inliers"] = int(q.get("refine_inliers", -1))
         if "refine_time_offset_ms" in q:
@@ -150,6 +171,9 @@ for r in rows:
             if "half_" + h in r:
                 print("%-17s %4s %-6s %-36s | %s | keyframes %d inliers %d" % ("", "", "", "  half " + h, f6(r["half_" + h]),
                       r.get("keyframes", -1), r.get("inliers", -1)))
+        if "halves_d_over_sigma" in r:
+            print("%-17s %4s %-6s %-36s | %s | (a - b) / combined sigma: %s" % ("", "", "", "  halves' combined model sigma",
+                  f6(r["halves_sigma"]), " ".join("%+.1f" % v for v in r["halves_d_over_sigma"])))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))

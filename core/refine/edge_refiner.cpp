@@ -762,6 +762,17 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
       res.quality["refine_half_b_time_offset_ms"] = 1e3 * sb.dt;
     }
     const Isometry3 D = sa.T * sb.T.inverse();
+    // Each half's own model sigma (before any floor) and the per-axis difference: is the halves'
+    // disagreement what their sigmas predict (noise) or more (a bias that differs between them)?
+    for (int i = 0; i < 6; ++i) {
+      res.quality["refine_half_a_sigma_" + std::to_string(i)] = ua.sigma[static_cast<std::size_t>(i)];
+      res.quality["refine_half_b_sigma_" + std::to_string(i)] = ub.sigma[static_cast<std::size_t>(i)];
+      res.quality["refine_model_sigma_" + std::to_string(i)] = u.sigma[static_cast<std::size_t>(i)];
+    }
+    if (P.estimate_dt) {
+      res.quality["refine_half_a_time_offset_sigma_ms"] = 1e3 * ua.sigma_dt;
+      res.quality["refine_half_b_time_offset_sigma_ms"] = 1e3 * ub.sigma_dt;
+    }
     f.subset_checked = true;
     f.subset_translation_m = D.translation().norm();
     f.subset_rotation_rad = rotation_angle(D.linear());

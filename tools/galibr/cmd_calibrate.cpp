@@ -64,13 +64,17 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
 
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
         int max_frames, int progress_every, const std::string& vo, bool online, bool halves_from_solution,
-        bool basin_search, int refine_keyframes) {
+        bool basin_search, int refine_keyframes, bool estimate_time_offset, double time_offset_sigma,
+        double refine_accumulate) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
   cfg.pipeline.conclude_online = online;
   cfg.refine.subset_start_from_solution = halves_from_solution;
   cfg.refine.basin_search = basin_search;
+  cfg.refine.estimate_time_offset = estimate_time_offset;
+  if (time_offset_sigma > 0) cfg.refine.time_offset_sigma_s = time_offset_sigma;
+  if (refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = refine_accumulate;
   if (refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
@@ -164,6 +168,9 @@ const bool registered = galibr::tools::register_command(
        auto halves = std::make_shared<bool>(false);
        auto basin_search = std::make_shared<bool>(false);
        auto refine_kfs = std::make_shared<int>(0);
+       auto estimate_dt = std::make_shared<bool>(false);
+       auto dt_sigma = std::make_shared<double>(0.0);
+       auto accumulate = std::make_shared<double>(0.0);
        app.add_option("dataset", *dataset, "Sequence folder")->required();
        app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
        app.add_option("-o,--output", *out, "Result YAML");
@@ -181,9 +188,18 @@ const bool registered = galibr::tools::register_command(
                     "(RefineConfig::basin_search, off by default: see edge_refiner.hpp)");
        app.add_option("--refine-keyframes", *refine_kfs,
                       "Refinement keyframe budget (pipeline.max_refine_keyframes; 0 = default)");
+       app.add_flag("--estimate-time-offset", *estimate_dt,
+                    "Refinement: estimate the LiDAR-camera time offset as a 7th parameter "
+                    "(RefineConfig::estimate_time_offset, off by default: see edge_refiner.hpp)");
+       app.add_option("--time-offset-sigma", *dt_sigma,
+                      "Refinement: prior sigma (s) of the LiDAR-camera time offset (refine.time_offset_sigma_s; "
+                      "0 = default)");
+       app.add_option("--refine-accumulate", *accumulate,
+                      "Refinement keyframes: accumulate non-ground scans within +- this (s) of each image "
+                      "(pipeline.refine_accumulate_s; 0 = default)");
        return [=] {
          return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves, *basin_search,
-                    *refine_kfs);
+                    *refine_kfs, *estimate_dt, *dt_sigma, *accumulate);
        };
      }});
 
