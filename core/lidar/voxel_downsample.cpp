@@ -5,10 +5,15 @@
 
 namespace galibr::lidar {
 
+namespace {
+constexpr std::uint64_t kOccupied = 1ull << 63;
+constexpr std::uint64_t kAxisMask = (1ull << 21) - 1;
+}  // namespace
+
 VoxelDownsampler::VoxelDownsampler(std::size_t max_voxels) : max_voxels_(std::max<std::size_t>(max_voxels, 16)) {
   std::size_t slots = 1;
   while (slots < 2 * max_voxels_) slots <<= 1;
-  table_.assign(slots, Slot{0, 0, 0, 0});
+  table_.assign(slots, 0);
   full_mask_ = static_cast<std::uint32_t>(slots - 1);
   mask_ = static_cast<std::uint32_t>(std::min(slots, kMinActiveSlots) - 1);
 }
@@ -23,35 +28,36 @@ VoxelDownsampler::Add VoxelDownsampler::add(const Eigen::Vector3f& p, float inv)
   last_[0] = x;
   last_[1] = y;
   last_[2] = z;
-  std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u ^ static_cast<std::uint32_t>(y) * 19349669u ^
-                    static_cast<std::uint32_t>(z) * 83492791u;
+  const auto ux = static_cast<std::uint32_t>(x), uy = static_cast<std::uint32_t>(y), uz = static_cast<std::uint32_t>(z);
+  const std::uint64_t key = kOccupied | (ux & kAxisMask) | (static_cast<std::uint64_t>(uy & kAxisMask) << 21) |
+                            (static_cast<std::uint64_t>(uz & kAxisMask) << 42);
+  // Home slot: the 2x2x2 block's hash picks a line of eight slots, the position inside the block the
+  // slot in that line.
+  std::uint32_t h = (ux >> 1) * 73856093u ^ (uy >> 1) * 19349669u ^ (uz >> 1) * 83492791u;
   h ^= h >> 16;
   h *= 0x7feb352du;
   h ^= h >> 15;
-  std::uint32_t s = h & mask_;
+  std::uint32_t s = ((h << 3) | (ux & 1u) | ((uy & 1u) << 1) | ((uz & 1u) << 2)) & mask_;
   while (true) {
-    Slot& slot = table_[s];
-    if (slot.gen != gen_) {
+    std::uint64_t& slot = table_[s];
+    if (slot == 0) {
       if (used_ >= max_voxels_) {
         ++dropped_;
         return Add::kFull;
       }
       // Keep the active prefix at most half full (short probe chains); grow it while it can.
       if (mask_ < full_mask_ && 2 * (used_ + 1) > static_cast<std::size_t>(mask_) + 1) return Add::kGrow;
-      slot = Slot{x, y, z, gen_};
+      slot = key;
       ++used_;
       return Add::kKept;
     }
-    if (slot.x == x && slot.y == y && slot.z == z) return Add::kDuplicate;
+    if (slot == key) return Add::kDuplicate;
     s = (s + 1) & mask_;
   }
 }
 
 void VoxelDownsampler::begin_pass() {
-  if (++gen_ == 0) {  // wrapped: reset stamps once every 2^32 passes
-    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0, 0});
-    gen_ = 1;
-  }
+  std::fill(table_.begin(), table_.begin() + static_cast<std::ptrdiff_t>(mask_) + 1, std::uint64_t{0});
   used_ = 0;
   dropped_ = 0;
   have_last_ = false;
@@ -74,8 +80,8 @@ void VoxelDownsampler::run_impl(const Eigen::Vector3f* pts, std::size_t n, Index
       }
     }
     if (!grow) return;
-    // Grow the active prefix 4x (at most the whole table) and start this call again. Slots beyond the
-    // old prefix may hold stamps of earlier passes: a new generation makes them all free.
+    // Grow the active prefix 4x (at most the whole table) and start this call again (begin_pass
+    // clears the new prefix).
     mask_ = std::min(full_mask_, (mask_ << 2) | 3u);
   }
 }

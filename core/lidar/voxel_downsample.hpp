@@ -1,11 +1,15 @@
 #pragma once
 // Voxel-grid downsampling that keeps the first point falling in each voxel (so the kept points are
-// real measurements, KISS-ICP style). The hash table is sized once at construction and reused
-// (generation stamps, no clearing): no allocation per call as long as `out` has enough capacity.
+// real measurements, KISS-ICP style). The hash table is sized once at construction and reused: no
+// allocation per call as long as `out` has enough capacity.
 // A call probes only an active prefix of the table, sized to twice the voxels seen so far (at least
-// kMinActiveSlots): a scan's few thousand voxels then stay in the cache instead of being spread over
-// the whole table (4 MB for 131 072 voxels). When a call fills half of the active prefix, the prefix
-// grows 4x and the call restarts; the size is kept for later calls.
+// kMinActiveSlots), and clears only that prefix: a scan's few thousand voxels then stay in the cache
+// instead of being spread over the whole table. When a call fills half of the active prefix, the
+// prefix grows 4x and the call restarts; the size is kept for later calls.
+// A slot is the voxel's packed key (8 bytes). The eight voxels of an aligned 2x2x2 block hash to one
+// 64-byte line, so the consecutive points of a scan, which lie side by side, probe the same lines.
+// Voxel coordinates are taken modulo 2^21 per axis: two voxels 2^21 edges apart (e.g. 105 km at
+// 5 cm) share a slot, far beyond any sensor's range.
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -29,13 +33,9 @@ class VoxelDownsampler {
 
   std::size_t max_voxels() const { return max_voxels_; }
   std::size_t dropped_last() const { return dropped_; }
-  std::size_t memory_bytes() const { return table_.capacity() * sizeof(Slot); }
+  std::size_t memory_bytes() const { return table_.capacity() * sizeof(std::uint64_t); }
 
  private:
-  struct Slot {
-    std::int32_t x, y, z;
-    std::uint32_t gen;
-  };
   static constexpr std::size_t kMinActiveSlots = 4096;
   enum class Add { kKept, kDuplicate, kFull, kGrow };
   Add add(const Eigen::Vector3f& p, float inv);
@@ -43,10 +43,9 @@ class VoxelDownsampler {
   template <typename IndexAt>
   void run_impl(const Eigen::Vector3f* pts, std::size_t n, IndexAt index_at, double voxel_size,
                 std::vector<std::uint32_t>& out);
-  std::vector<Slot> table_;
+  std::vector<std::uint64_t> table_;  // packed voxel key | kOccupied, or 0 (free)
   std::uint32_t mask_ = 0;         // active prefix: slots [0, mask_]
   std::uint32_t full_mask_ = 0;    // whole table
-  std::uint32_t gen_ = 0;
   std::size_t max_voxels_ = 0;
   std::size_t used_ = 0;
   std::size_t dropped_ = 0;

@@ -6,6 +6,7 @@
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
 #include "core/lidar/ieskf_odometry.hpp"
+#include "core/lidar/voxel_downsample.hpp"
 #include "tests/core/lidar_test_scene.hpp"
 
 #include <benchmark/benchmark.h>
@@ -84,6 +85,13 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Thread CPU time (ms): on this shared machine wall time per stage mostly measures the other load.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 template <typename Stage>
 void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& stage) {
   if (scans.empty()) {
@@ -143,12 +151,7 @@ void stages(benchmark::State& state, const std::vector<LidarScan>& scans) {
   lidar::ObjectClusterer clusters;
   std::vector<double> t_odo, t_travel, t_plane, t_clusters;
   std::size_t k = 0;
-  // Thread CPU time: on this shared machine wall time per stage mostly measures the other load.
-  const auto cpu_ms = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-  };
+  const auto cpu_ms = thread_cpu_ms;
   for (auto _ : state) {
     if (k == scans.size()) {
       state.PauseTiming();
@@ -186,12 +189,57 @@ void BM_StagesSimOs0_128(benchmark::State& state) {
   stages(state, scans);
 }
 
+// The odometry's two voxel downsamples of a scan (registered points at source_voxel_factor x voxel, map
+// insertion at map_voxel_factor x voxel; voxel as the odometry chose it on the first scan), on the raw
+// points of each scan in turn: per-scan median of both passes together (thread CPU ms).
+void downsample(benchmark::State& state, const std::vector<LidarScan>& scans) {
+  if (scans.empty()) {
+    state.SkipWithError("no scans (shared data missing)");
+    return;
+  }
+  const lidar::OdometryConfig cfg;
+  lidar::IeskfOdometry odo(cfg);
+  const double voxel = odo.process(scans[0]).voxel_size;
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (const auto& s : scans) {
+    clouds.emplace_back();
+    for (const auto& p : s.points) clouds.back().emplace_back(p.x, p.y, p.z);
+  }
+  lidar::VoxelDownsampler down(std::max<std::size_t>(cfg.max_scan_points / 2, 1024));
+  std::vector<std::uint32_t> out;
+  out.reserve(cfg.max_scan_points);
+  std::vector<double> ms;
+  std::size_t k = 0, kept = 0;
+  for (auto _ : state) {
+    const auto& c = clouds[k++ % clouds.size()];
+    const double t0 = thread_cpu_ms();
+    down.run(c.data(), c.size(), cfg.source_voxel_factor * voxel, out);
+    kept = out.size();
+    down.run(c.data(), c.size(), cfg.map_voxel_factor * voxel, out);
+    kept += out.size();
+    ms.push_back(thread_cpu_ms() - t0);
+    benchmark::DoNotOptimize(kept);
+  }
+  state.counters["median_ms"] = median(ms);
+  state.counters["kept"] = static_cast<double>(kept);
+}
+void BM_DownsampleKittiHdl64(benchmark::State& state) {
+  static const auto scans = kitti_scans();
+  downsample(state, scans);
+}
+void BM_DownsampleSimOs0_128(benchmark::State& state) {
+  static const auto scans = os0_scans();
+  downsample(state, scans);
+}
+
 BENCHMARK(BM_FrontendKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_FrontendSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometryKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometrySimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_StagesKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_StagesSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_DownsampleKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_DownsampleSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(200);
 
 }  // namespace
 
