@@ -300,6 +300,16 @@ TEST(Refine, SigmaIsAtLeastHalfTheHalvesDisagreementPerAxis) {
     floor_binds = floor_binds || m.sigma[i] < 0.5 * std::abs(dt(i)) || m.sigma[3 + i] < 0.5 * std::abs(dr(i));
   }
   EXPECT_TRUE(floor_binds) << "the halves agree better than the model sigma on every axis: the test shows nothing";
+  // The quality section keeps the model sigma from before the floor and each half's own model sigma
+  // (diagnostics: is the halves' disagreement what their sigmas predict?).
+  for (int i = 0; i < 6; ++i) {
+    const std::string k = std::to_string(i);
+    ASSERT_EQ(r.quality.count("refine_model_sigma_" + k), 1u);
+    EXPECT_DOUBLE_EQ(r.quality.at("refine_model_sigma_" + k), m.sigma[i]) << "axis " << i;
+    EXPECT_LE(r.quality.at("refine_model_sigma_" + k), r.sigma[i]) << "axis " << i;
+    EXPECT_GT(r.quality.at("refine_half_a_sigma_" + k), 0.0) << "axis " << i;
+    EXPECT_GT(r.quality.at("refine_half_b_sigma_" + k), 0.0) << "axis " << i;
+  }
 }
 
 TEST(Refine, SigmaReflectsAWeakAxis) {
