@@ -776,6 +776,11 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
     f.subset_checked = true;
     f.subset_translation_m = D.translation().norm();
     f.subset_rotation_rad = rotation_angle(D.linear());
+    const Isometry3 Da = full.T * sa.T.inverse(), Db = full.T * sb.T.inverse();
+    f.subset_full_translation_m = std::max(Da.translation().norm(), Db.translation().norm());
+    f.subset_full_rotation_rad = std::max(rotation_angle(Da.linear()), rotation_angle(Db.linear()));
+    res.quality["refine_subset_full_translation_m"] = f.subset_full_translation_m;
+    res.quality["refine_subset_full_rotation_deg"] = geometry::rad2deg(f.subset_full_rotation_rad);
     const int need = std::max(1, config.gates.min_edge_points / 2);
     f.subset_halves_ok = ua.ok && ub.ok && ua.inliers >= need && ub.inliers >= need;
     // Split-half floor on sigma, per axis. The model sigma (Hessian, sandwich over segments and

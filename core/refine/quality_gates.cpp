@@ -76,6 +76,12 @@ GateVerdict evaluate_gates(const QualityGateConfig& c, const QualityFigures& f) 
       return fail(ReasonCode::kSubsetDisagreement,
                   fmt("two disjoint keyframe halves disagree by %.1f cm / %.3f deg",
                       f.subset_translation_m * 100, f.subset_rotation_rad * kRad2Deg));
+    if (f.subset_full_translation_m > c.max_subset_translation_m ||
+        f.subset_full_rotation_rad > c.max_subset_rotation_rad)
+      return fail(ReasonCode::kSubsetDisagreement,
+                  fmt("the full solution is %.1f cm / %.3f deg from a keyframe half's (the halves found another "
+                      "minimum)",
+                      f.subset_full_translation_m * 100, f.subset_full_rotation_rad * kRad2Deg));
   }
   GateVerdict ok;
   ok.status = CalibrationStatus::kConverged;

@@ -38,6 +38,13 @@ struct QualityFigures {
   double subset_translation_m = -1;  // disagreement between the halves
   double subset_rotation_rad = -1;
   bool subset_halves_ok = false;     // each half itself had enough edges
+  // Distance of the full solution (the one reported) from the farther of the two halves' solutions;
+  // -1 = not measured (the gate is then not applied). The full solution is refined over all keyframes
+  // from the start extrinsic on its own, so it can end in a different minimum from both halves (simulated
+  // car_urban seed 3, 200 scans: halves 1.3 / 0.9 cm off the truth, full 5.5 cm): the halves agreeing
+  // with each other then says nothing about it. Compared with the same limits as the halves.
+  double subset_full_translation_m = -1;
+  double subset_full_rotation_rad = -1;
 };
 
 struct GateVerdict {

@@ -476,4 +476,15 @@ TEST(QualityGates, EachGateRejects) {
   f = good;
   f.subset_checked = false;
   expect(f, ReasonCode::kNotEnoughData);
+  // The halves agree with each other, but the full solution (the reported one) is in another minimum.
+  f = good;
+  f.subset_full_translation_m = 0.05;
+  expect(f, ReasonCode::kSubsetDisagreement);
+  f = good;
+  f.subset_full_rotation_rad = deg2rad(0.5);
+  expect(f, ReasonCode::kSubsetDisagreement);
+  f = good;
+  f.subset_full_translation_m = 0.01;  // within the halves' limits: measured and passing
+  f.subset_full_rotation_rad = deg2rad(0.1);
+  EXPECT_EQ(evaluate_gates(c, f).status, CalibrationStatus::kConverged);
 }
