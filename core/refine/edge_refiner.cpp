@@ -246,14 +246,16 @@ void extract_samples(const Problem& P, const Isometry3& T, double dt, LevelState
     if (P.estimate_dt && kf.has_motion) T_view.translation() -= dt * (T.linear() * kf.velocity);
     ex.extract(*P.K, kf.points, T_view, edges, kf.ground.empty() ? nullptr : &kf.ground, cell);
     int valid = 0;
-    for (const auto& e : edges) valid += e.tangent_valid ? 1 : 0;
+    // Top silhouettes (background above: image normal within 45 deg of up), when switched off.
+    auto is_top = [&c](const OcclusionEdgePoint& e) { return !c.use_top_silhouettes && e.normal.y() < -0.7071f; };
+    for (const auto& e : edges) valid += e.tangent_valid && !is_top(e) ? 1 : 0;
     const int cap = std::max(1, c.max_points_per_keyframe);
     const double stride = valid > cap ? static_cast<double>(valid) / cap : 1.0;
     double next = 0;
     int k = 0;
     auto& out = st.samples[i];
     for (const auto& e : edges) {
-      if (!e.tangent_valid) continue;
+      if (!e.tangent_valid || is_top(e)) continue;
       if (k++ < next) continue;
       next += stride;
       EdgeSample sample{e.p_lidar.cast<double>(), e.tangent.cast<double>()};

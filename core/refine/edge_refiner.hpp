@@ -62,6 +62,10 @@ struct RefineConfig {
   int reassociate_every = 3;         // LM steps between re-associations within a level
   int step_extensions = 3;           // an accepted step is repeated up to this often while the cost falls
   int max_points_per_keyframe = 4000;  // edge points kept per keyframe (uniform subsample)
+  // Diagnostic: false drops the silhouette points whose background lies above them in the image
+  // (object tops: normal within ~45 deg of image up), where the topmost LiDAR ring sits below the
+  // true edge. Used to test whether the tops cause the camera-down (y) bias; default on (all edges).
+  bool use_top_silhouettes = true;
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
   // The halves start from the start extrinsic displaced by +/- these on every axis (camera frame,
   // left perturbation): 2 x 4 cm x sqrt(3) = 14 cm and 0.7 deg apart, well above the subset gate
