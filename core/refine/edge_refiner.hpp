@@ -90,7 +90,10 @@ struct RefineConfig {
   // speed * time_offset_sigma_s). Off by default: on the simulator, whose true offset is 0, the
   // estimate came out at -5...+16 ms and absorbed other model errors; on car_urban seed 1 (60 scans)
   // it gave dt 15.5 +- 1.8 ms and a translation 7 cm off that both halves shared, reported as
-  // converged. It stays off until its bias is understood.
+  // converged. It stays off until its bias is understood. Seventh session (200 scans, 32 keyframes):
+  // dt -4.1...+3.2 ms on nine simulations with a true offset of 0 (4 of 9 beyond 2 sigma), 7.9 +- 1.9 ms
+  // for a true 15 ms, and on KITTI it reported converged 4.7 cm / 0.31 deg off (dt -9 ms, both halves
+  // in the same x/heading minimum), where with dt held at 0 the run is not converged.
   bool estimate_time_offset = false;
   // In the LM cost the prior is weighted as (prior_px / sigma)^2 * dt^2 / 2 against the residuals
   // (px^2): prior_px is the pixel noise the prior is scaled to. The reported sigma uses the
