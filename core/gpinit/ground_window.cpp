@@ -76,6 +76,14 @@ void GroundWindow::rebuild() {
   sums_ = Sums{};
   for (int i = 0; i < count_; ++i)
     if (ring_[static_cast<std::size_t>(i)].valid) sums_.add(ring_[static_cast<std::size_t>(i)], 1.0);
+  // The newer half: the newest size/2 samples (head_ is the next write position).
+  const int half = config_.size / 2;
+  for (int age = 1; age <= std::min(half, count_); ++age) {
+    const Entry& e = ring_[static_cast<std::size_t>((head_ - age + config_.size) % config_.size)];
+    if (!e.valid) continue;
+    sums_.n_new += e.n;
+    ++sums_.valid_new;
+  }
 }
 
 const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
@@ -124,7 +132,20 @@ const GroundWindowStatus& GroundWindow::add(const GroundSample& s) {
   Entry& slot = ring_[static_cast<std::size_t>(head_)];
   if (count_ == config_.size && slot.valid) sums_.add(slot, -1.0);
   slot = e;
-  if (e.valid) sums_.add(e, 1.0);
+  if (e.valid) {
+    sums_.add(e, 1.0);
+    sums_.n_new += e.n;
+    ++sums_.valid_new;
+  }
+  // The sample now size/2 steps old leaves the newer half (for size/2 >= 1 it is still in the ring).
+  const int half = config_.size / 2;
+  if (count_ + 1 > half) {
+    const Entry& out = ring_[static_cast<std::size_t>((head_ - half + config_.size) % config_.size)];
+    if (out.valid) {
+      sums_.n_new -= out.n;
+      --sums_.valid_new;
+    }
+  }
   head_ = (head_ + 1) % config_.size;
   count_ = std::min(count_ + 1, config_.size);
   if (++updates_ % config_.size == 0) rebuild();
@@ -179,15 +200,28 @@ void GroundWindow::summarise() {
     Eigen::SelfAdjointEigenSolver<Mat3> es(0.5 * (Cw + Cw.transpose()));
     // The smallest eigen-direction is (nearly) the mean normal itself; the other two are tangent.
     st.plane_std = std::sqrt(std::max(0.0, es.eigenvalues()(2)));
+    // Stationarity of the mean sensor-frame attitude: the two halves' mean normals.
+    const int m_new = sums_.valid_new, m_old = m - sums_.valid_new;
+    st.mean_shift = 0;
+    if (m_new > 0 && m_old > 0) {
+      const Vec3 a = (sums_.n - sums_.n_new).normalized(), b = sums_.n_new.normalized();
+      st.mean_shift = std::atan2(a.cross(b).norm(), a.dot(b));
+    }
   }
   st.holding = false;
+  // Attitude agreement: the sensor-frame spread (rigid mount), or, with world_frame_planes, one world-frame
+  // plane with a stationary mean attitude (see GroundWindowConfig).
+  st.sensor_frame_consistent = m > 0 && std::max(st.roll_std, st.pitch_std) <= geometry::deg2rad(config_.max_normal_std_deg);
+  const bool plane_ok = config_.max_plane_std_deg <= 0 || st.plane_std <= geometry::deg2rad(config_.max_plane_std_deg);
+  const bool world_ok = config_.world_frame_planes && config_.max_plane_std_deg > 0 && plane_ok &&
+                        st.mean_shift <= geometry::deg2rad(config_.max_mean_shift_deg);
+  const bool attitude_ok = config_.world_frame_planes ? (st.sensor_frame_consistent || world_ok)
+                                                      : (st.sensor_frame_consistent && plane_ok);
   if (invalid != WindowReason::kNone) st.reason = invalid;
   else if (count_ < config_.size) st.reason = WindowReason::kFilling;
   else if (std::abs(sums_.vn) > config_.epsilon) st.reason = WindowReason::kMotionNotParallel;
-  else if (st.height_std > config_.max_height_std ||
-           std::max(st.roll_std, st.pitch_std) > geometry::deg2rad(config_.max_normal_std_deg) ||
-           st.heading_std > geometry::deg2rad(config_.max_heading_std_deg) ||
-           (config_.max_plane_std_deg > 0 && st.plane_std > geometry::deg2rad(config_.max_plane_std_deg)))
+  else if (st.height_std > config_.max_height_std || !attitude_ok ||
+           st.heading_std > geometry::deg2rad(config_.max_heading_std_deg))
     st.reason = WindowReason::kSpreadTooLarge;
   else {
     st.reason = WindowReason::kNone;

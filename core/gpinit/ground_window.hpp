@@ -53,8 +53,20 @@ struct GroundWindowConfig {
   // Plane consistency: spread of the normals brought into the odometry's world frame (R n), per
   // tangent axis. Unlike the sensor-frame spread above it does not include the sensor's own attitude
   // changes (a gait's roll/pitch), only disagreement between the planes and the odometry (uneven or
-  // changing ground, a bad plane). 0 = off.
+  // changing ground, a bad plane). 0 = off. Without world_frame_planes it is an extra gate (AND).
   double max_plane_std_deg = 0.0;
+  // World-frame window (a legged robot's body swings 1-3 deg with its gait; what matters is whether
+  // the GROUND is one plane and the motion parallel to it). The samples agree when EITHER their
+  // sensor-frame attitudes agree (max_normal_std_deg: a rigid mount on a ground it follows, e.g. a
+  // car on a rolling road, where the world-frame normal turns) OR the ground is one plane in the world
+  // frame (plane_std <= max_plane_std_deg) and the sensor's mean attitude is stationary: the mean
+  // sensor-frame normals of the window's older and newer halves differ by <= max_mean_shift_deg (the
+  // gait averages out within each half; a mount that moves shifts the mean: the odometry follows the
+  // sensor, so the world-frame planes alone would not see it). The height spread, |sum v.n| and the
+  // heading spread gate both branches. The answer is the window's mean sensor-to-ground attitude and
+  // height; the std fields give their spread over the window (the gait's swing included).
+  bool world_frame_planes = false;
+  double max_mean_shift_deg = 1.0;
 };
 
 struct GroundSample {
@@ -81,6 +93,8 @@ struct GroundWindowStatus {
   std::int64_t t_begin_ns = 0, t_end_ns = 0;
   double sum_vn = 0;       // sum of v.n over the valid samples
   double plane_std = 0;    // rad, spread of the world-frame normals (max over the tangent axes)
+  double mean_shift = 0;   // rad, angle between the mean sensor-frame normals of the window's two halves
+  bool sensor_frame_consistent = false;  // the sensor-frame spread gates passed (rigid-mount branch)
   // Window estimates (meaningful when valid_samples > 0; the answer only when holding).
   Isometry3 T_sensor_ground = Isometry3::Identity();
   double height = 0, roll = 0, pitch = 0, heading = 0;  // rad; roll/pitch/yaw of R_ground_sensor
@@ -112,6 +126,8 @@ class GroundWindow {
   };
   struct Sums {
     Vec3 n = Vec3::Zero(), v = Vec3::Zero(), nw = Vec3::Zero();
+    Vec3 n_new = Vec3::Zero();  // sensor-frame normals of the newer half of the window (newest size/2)
+    int valid_new = 0;
     Mat3 nn = Mat3::Zero(), vv = Mat3::Zero(), nwnw = Mat3::Zero();
     double d = 0, dd = 0, vn = 0;
     int valid = 0;

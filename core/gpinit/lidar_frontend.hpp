@@ -24,12 +24,18 @@ namespace galibr::gpinit {
 // The LiDAR window's settings: GroundWindowConfig's defaults, with the motion direction over
 // >= 0.5 s (a gait cycle at >= 2 Hz; a legged robot's per-scan step is tilted up to ~25 deg off the
 // ground by its bob and pitch: 0.40 = sin 24 deg on sim quadruped_forest 1's true poses, 0.016 over a
-// 5-scan chord). The world-frame plane consistency gate (max_plane_std_deg) stays off: on rolling
-// roads the ground normal turns in the world frame while the car follows it (sim car_rural: holding
-// scans 47-51 -> 31-43 of 60 with it at 0.5 deg), and the sensor-frame gate already bounds it there.
+// 5-scan chord) and the world-frame window (world_frame_planes): the samples agree when their
+// sensor-frame attitudes agree (0.5 deg, a rigid mount: cars, wheeled robots; on rolling roads the
+// normal turns in the world frame while the car follows it, so a world-frame gate alone would refuse
+// them) or when the ground is one plane in the world frame (0.5 deg) and the mean sensor attitude is
+// stationary (halves within 1 deg): a trotting robot's body swings 1-3 deg (sim quadruped_forest:
+// truth roll / pitch std 1.43 / 1.08 deg over 10 scans) about a fixed mean.
 inline GroundWindowConfig lidar_window_config() {
   GroundWindowConfig c;
   c.motion_span_s = 0.5;
+  c.world_frame_planes = true;
+  c.max_plane_std_deg = 0.5;
+  c.max_mean_shift_deg = 1.0;
   return c;
 }
 

@@ -179,14 +179,9 @@ GroundSample gait_sample(const Rig& rig, double t, double ramp_deg = 0.0, double
   return s;
 }
 
-// A window for a legged robot: motion over a gait cycle, the plane consistency judged on world-frame
-// normals and the sensor-frame attitude spread (the gait's own +-2 deg) allowed up to 3 deg.
-gpinit::GroundWindowConfig gait_window_config() {
-  gpinit::GroundWindowConfig c = gpinit::lidar_window_config();
-  c.max_plane_std_deg = 0.5;
-  c.max_normal_std_deg = 3.0;
-  return c;
-}
+// A window for a legged robot: the LiDAR front end's (motion over a gait cycle, world-frame planes with a
+// stationary mean attitude as the alternative to the sensor-frame spread gate).
+gpinit::GroundWindowConfig gait_window_config() { return gpinit::lidar_window_config(); }
 
 TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
   Rig rig;
@@ -196,20 +191,24 @@ TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
   int held = 0;
   for (int k = 0; k < 60; ++k) held += per_step.add(gait_sample(rig, 0.1 * k)).holding;
   EXPECT_EQ(held, 0);
-  // The LiDAR front end's window (motion over 0.5 s, sensor-frame spread gate 0.5 deg): the motion
-  // check passes, the gait's attitude spread keeps it open.
-  GroundWindow lidar_default(gpinit::lidar_window_config());
+  // Motion over 0.5 s but only the sensor-frame spread gate (0.5 deg): the motion check passes, the
+  // gait's own attitude swing (+-2 deg) keeps it open.
+  gpinit::GroundWindowConfig sensor_only = gpinit::lidar_window_config();
+  sensor_only.world_frame_planes = false;
+  sensor_only.max_plane_std_deg = 0.0;
+  GroundWindow sensor_frame(sensor_only);
   held = 0;
   int spread = 0;
   for (int k = 0; k < 60; ++k) {
-    st = lidar_default.add(gait_sample(rig, 0.1 * k));
+    st = sensor_frame.add(gait_sample(rig, 0.1 * k));
     held += st.holding;
     spread += st.reason == WindowReason::kSpreadTooLarge;
   }
   EXPECT_EQ(held, 0);
   EXPECT_GE(spread, 40);
-  // Motion over >= 0.5 s, plane consistency in the world frame: holds, and the answer is the mean
-  // attitude over the window (the gait's roll / pitch average out over its two cycles).
+  // The LiDAR default: one world-frame plane, stationary mean attitude: holds, and the answer is the mean
+  // attitude over the window (the gait's roll / pitch average out over its two cycles); the std fields
+  // give the gait's swing.
   GroundWindow cycle(gait_window_config());
   held = 0;
   for (int k = 0; k < 60; ++k) {
@@ -218,10 +217,39 @@ TEST(GroundWindow, GaitHoldsWithTheMotionOverACycleAndGivesTheMeanAttitude) {
   }
   EXPECT_GE(held, 40);
   ASSERT_TRUE(st.holding) << gpinit::to_string(st.reason);
+  EXPECT_FALSE(st.sensor_frame_consistent);
   EXPECT_NEAR(st.height, rig.height, 0.002);
   EXPECT_NEAR(st.roll, rig.roll, deg2rad(0.1));
   EXPECT_NEAR(st.pitch, rig.pitch, deg2rad(0.1));
   EXPECT_LT(st.plane_std, deg2rad(0.01));
+  EXPECT_GT(std::max(st.roll_std, st.pitch_std), deg2rad(1.0));
+}
+
+TEST(GroundWindow, GaitWithAMovedMountIsNotAveraged) {
+  // The LiDAR's mount pitches by 2 deg at scan 30 while the robot trots. The odometry follows the sensor,
+  // so its world-frame planes still agree; the shift of the mean sensor attitude between the window's
+  // halves opens it, and once the move has left the window it holds again at the new mount.
+  Rig rig;
+  Rig moved = rig;
+  moved.pitch += deg2rad(2.0);
+  GroundWindow w(gait_window_config());
+  gpinit::GroundWindowStatus st;
+  int mixed_open = 0;
+  for (int k = 0; k < 60; ++k) {
+    st = w.add(gait_sample(k < 30 ? rig : moved, 0.1 * k));
+    const bool mixed = k >= 30 && k < 39;  // windows holding both mounts
+    if (mixed && !st.holding) {
+      ++mixed_open;
+      EXPECT_EQ(st.reason, WindowReason::kSpreadTooLarge) << k;
+    }
+    // A window that holds while mixing may blend at most the 2 samples nearest either end (0.4 deg).
+    if (st.holding) {
+      EXPECT_LT(std::min(std::abs(st.pitch - rig.pitch), std::abs(st.pitch - moved.pitch)), deg2rad(0.45)) << k;
+    }
+  }
+  EXPECT_GE(mixed_open, 4);
+  ASSERT_TRUE(st.holding) << gpinit::to_string(st.reason);
+  EXPECT_NEAR(st.pitch, moved.pitch, deg2rad(0.1));
 }
 
 TEST(GroundWindow, GaitOnARampOrOnChangingGroundStaysOpen) {
@@ -272,6 +300,12 @@ TEST(GroundWindow, RunningSumsMatchADirectRecomputation) {
   const int N = w.config().size;
   for (int k = 0; k < N; ++k) h += all[all.size() - 1 - k].offset;
   EXPECT_NEAR(st.height, h / N, 1e-9);
+  // The halves' mean normals (newest N/2 against the rest) behind the stationarity gate.
+  Vec3 newer = Vec3::Zero(), older = Vec3::Zero();
+  for (int k = 0; k < N; ++k) (k < N / 2 ? newer : older) += all[all.size() - 1 - k].normal.normalized();
+  const double shift = std::atan2(older.normalized().cross(newer.normalized()).norm(), older.normalized().dot(newer.normalized()));
+  EXPECT_GT(shift, 0.0);
+  EXPECT_NEAR(st.mean_shift, shift, 1e-9);
 }
 
 TEST(GroundWindow, SensorFromGroundIsARigidFrame) {
