@@ -1,5 +1,9 @@
 #include "core/gpinit/lidar_frontend.hpp"
 
+#include "core/geometry/se3.hpp"
+#include "core/lidar/deskew.hpp"
+
+#include <algorithm>
 #include <cmath>
 
 namespace galibr::gpinit {
@@ -19,7 +23,14 @@ LidarFrontend::LidarFrontend(const LidarFrontendConfig& config)
       travel_(config.travel),
       clusterer_(config.clusters),
       plane_(config.plane),
-      window_(config.window) {}
+      window_(config.window),
+      late_plane_(config.plane) {
+  const std::size_t cap = std::max<std::size_t>(config.plane.max_candidates, 16);
+  late_raw_.reserve(cap);
+  late_pts_.reserve(cap);
+  late_tau_.reserve(cap);
+  late_labels_.assign(cap, lidar::PointLabel::kGround);
+}
 
 void LidarFrontend::reset() {
   odometry_.reset();
@@ -28,11 +39,16 @@ void LidarFrontend::reset() {
   have_level_ = false;
   R_level_.setIdentity();
   have_prev_ = false;
+  have_late_ = have_before_late_ = false;
+  late_raw_.clear();
+  late_tau_.clear();
 }
 
 std::size_t LidarFrontend::memory_bytes() const {
   return odometry_.memory_bytes() + travel_.memory_bytes() + clusterer_.memory_bytes() + plane_.memory_bytes() +
-         window_.memory_bytes() + sizeof(*this);
+         window_.memory_bytes() + late_plane_.memory_bytes() +
+         (late_raw_.capacity() + late_pts_.capacity()) * sizeof(Eigen::Vector3f) + late_tau_.capacity() * sizeof(float) +
+         late_labels_.capacity() * sizeof(lidar::PointLabel) + sizeof(*this);
 }
 
 const LidarFrameResult& LidarFrontend::process(const LidarScan& scan) {
@@ -73,16 +89,98 @@ const LidarFrameResult& LidarFrontend::process(const LidarScan& scan) {
   prev_pose_ = T;
   have_prev_ = true;
 
-  GroundSample sample;
-  sample.stamp_ns = result_.odometry.stamp_ns;
-  sample.R_world_sensor = T.linear();
-  sample.p_world_sensor = T.translation();
-  sample.has_ground = result_.plane.valid;
-  sample.normal = result_.plane.normal;
-  sample.offset = result_.plane.d;
-  sample.degenerate = result_.odometry.degenerate;
-  result_.window = window_.add(sample);
+  if (!config_.window_centred_twist) {
+    GroundSample sample;
+    sample.stamp_ns = result_.odometry.stamp_ns;
+    sample.R_world_sensor = T.linear();
+    sample.p_world_sensor = T.translation();
+    sample.has_ground = result_.plane.valid;
+    sample.normal = result_.plane.normal;
+    sample.offset = result_.plane.d;
+    sample.degenerate = result_.odometry.degenerate;
+    result_.window_plane = result_.plane;
+    result_.window = window_.add(sample);
+    return result_;
+  }
+  // One scan late: the previous scan's plane with the centred twist, then keep this scan for the next.
+  if (have_late_) {
+    const GroundSample sample = late_sample(T, result_.odometry.stamp_ns);
+    result_.window_plane = late_plane_.last();
+    result_.window = window_.add(sample);
+  } else {
+    result_.window_plane = lidar::GroundPlane{};
+    result_.window = window_.status();
+  }
+  before_late_pose_ = late_pose_;
+  before_late_stamp_ns_ = late_stamp_ns_;
+  have_before_late_ = have_late_;
+  store_late(scan);
   return result_;
+}
+
+void LidarFrontend::store_late(const LidarScan& scan) {
+  // This scan's ground candidates as the plane estimator would select them (ground label, horizontal
+  // radius, uniform stride to at most max_candidates), kept raw with their times from the sweep middle.
+  const auto& pts = odometry_.deskewed();
+  const auto& labels = travel_.labels();
+  const auto& src = odometry_.source_index();
+  const lidar::GroundPlaneConfig& pc = config_.plane;
+  const float rmin2 = static_cast<float>(pc.min_radius * pc.min_radius);
+  const float rmax2 = static_cast<float>(pc.max_radius * pc.max_radius);
+  const std::size_t n = std::min({pts.size(), labels.size(), src.size()});
+  const std::size_t cap = late_raw_.capacity();
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] != lidar::PointLabel::kGround) continue;
+    const float r2 = pts[i].head<2>().squaredNorm();
+    if (r2 >= rmin2 && r2 <= rmax2) ++total;
+  }
+  const std::size_t stride = std::max<std::size_t>(1, (total + cap - 1) / cap);
+  const double t_mid = 1e-9 * static_cast<double>(result_.odometry.stamp_ns - scan.stamp_ns);
+  late_raw_.clear();
+  late_tau_.clear();
+  std::size_t seen = 0;
+  for (std::size_t i = 0; i < n && late_raw_.size() < cap; ++i) {
+    if (labels[i] != lidar::PointLabel::kGround) continue;
+    const float r2 = pts[i].head<2>().squaredNorm();
+    if (r2 < rmin2 || r2 > rmax2) continue;
+    if (seen++ % stride != 0) continue;
+    const LidarPoint& q = scan.points[src[i]];
+    late_raw_.emplace_back(q.x, q.y, q.z);
+    late_tau_.push_back(static_cast<float>(static_cast<double>(q.time_s) - t_mid));
+  }
+  late_pose_ = result_.odometry.T_world_lidar;
+  late_stamp_ns_ = result_.odometry.stamp_ns;
+  late_degenerate_ = result_.odometry.degenerate;
+  have_late_ = true;
+}
+
+GroundSample LidarFrontend::late_sample(const Isometry3& T_next, std::int64_t stamp_next_ns) {
+  // Centred twist of scan k-1 (body frame) from the poses k-2 and k; one-sided (k-1, k) without k-2.
+  const Isometry3& T0 = have_before_late_ ? before_late_pose_ : late_pose_;
+  const std::int64_t t0 = have_before_late_ ? before_late_stamp_ns_ : late_stamp_ns_;
+  const double dt = 1e-9 * static_cast<double>(stamp_next_ns - t0);
+  Vec3 w = Vec3::Zero(), v = Vec3::Zero();
+  if (dt > 0 && config_.odometry.deskew) {
+    // Body-frame rotation increments; the increment's axis is the same in the frames on both its ends.
+    Vec3 phi = geometry::so3_log(late_pose_.linear().transpose() * T_next.linear());
+    if (have_before_late_) phi += geometry::so3_log(T0.linear().transpose() * late_pose_.linear());
+    w = phi / dt;
+    v = late_pose_.linear().transpose() * (T_next.translation() - T0.translation()) / dt;
+  }
+  const Eigen::Vector3f wf = w.cast<float>(), vf = v.cast<float>();
+  late_pts_.resize(late_raw_.size());
+  for (std::size_t i = 0; i < late_raw_.size(); ++i) late_pts_[i] = lidar::deskew_point(late_raw_[i], late_tau_[i], vf, wf);
+  const lidar::GroundPlane& pl = late_plane_.fit(late_pts_.data(), late_labels_.data(), late_pts_.size());
+  GroundSample s;
+  s.stamp_ns = late_stamp_ns_;
+  s.R_world_sensor = late_pose_.linear();
+  s.p_world_sensor = late_pose_.translation();
+  s.has_ground = pl.valid;
+  s.normal = pl.normal;
+  s.offset = pl.d;
+  s.degenerate = late_degenerate_;
+  return s;
 }
 
 }  // namespace galibr::gpinit

@@ -49,12 +49,21 @@ struct LidarFrontendConfig {
   // TRAVEL's th_normal relative to the LiDAR z). The first scan is levelled by a first pass.
   bool level_with_last_plane = true;
   bool clusters_enabled = true;
+  // The window's plane one scan late: scan k-1's ground candidates (its TRAVEL ground within the plane's
+  // radius, at most plane.max_candidates) are deskewed again with the centred twist of the odometry
+  // poses on either side (k-2 and k), then refitted; that plane and pose k-1 go to the window. The
+  // filter's constant-velocity twist lags a gait (sim quadruped_forest 1: up to 8 deg/s and 1 m/s off),
+  // which tilts the plane with the gait phase (per-scan roll error std 0.59 deg; centred twist 0.31,
+  // true twist 0.16). The window then ends one scan before the newest; result.plane stays this scan's.
+  bool window_centred_twist = true;
 };
 
 struct LidarFrameResult {
   lidar::OdometryResult odometry;
   lidar::TravelStats ground;
   lidar::GroundPlane plane;            // this scan's plane (LiDAR frame)
+  lidar::GroundPlane window_plane;     // the plane the window got with this scan (window_centred_twist:
+                                       // the previous scan's, refitted; else = plane)
   bool has_ground_pose = false;        // plane valid
   Isometry3 T_lidar_ground = Isometry3::Identity();  // this scan alone: heading from its own motion
   double height = 0, roll = 0, pitch = 0;            // this scan alone (m, rad)
@@ -94,6 +103,17 @@ class LidarFrontend {
   Mat3 R_level_ = Mat3::Identity();
   Isometry3 prev_pose_ = Isometry3::Identity();
   bool have_prev_ = false;
+  // window_centred_twist: the previous scan (k-1) waiting for the next pose, and the pose before it.
+  void store_late(const LidarScan& scan);
+  GroundSample late_sample(const Isometry3& T_next, std::int64_t stamp_next_ns);
+  lidar::GroundPlaneEstimator late_plane_;
+  std::vector<Eigen::Vector3f> late_raw_, late_pts_;
+  std::vector<float> late_tau_;
+  std::vector<lidar::PointLabel> late_labels_;
+  bool have_late_ = false, have_before_late_ = false;
+  Isometry3 late_pose_ = Isometry3::Identity(), before_late_pose_ = Isometry3::Identity();
+  std::int64_t late_stamp_ns_ = 0, before_late_stamp_ns_ = 0;
+  bool late_degenerate_ = false;
 };
 
 }  // namespace galibr::gpinit

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace galibr {
 namespace {
@@ -99,6 +101,59 @@ TEST(LidarFrontend, NoHeapAllocationPerScanAfterWarmUp) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(front.memory_bytes(), 0u);
+}
+
+
+// A trot (0.5 m high wide-FoV sensor, 0.8 m/s, 2 Hz roll / pitch of 2 deg, 2 cm bob): the filter's
+// constant-velocity twist lags the gait and the plane fitted to its deskew tilts with the gait phase.
+// The window's plane, refitted one scan late with the centred twist of the poses on either side, must be
+// closer to the true ground (flat z = 0 here) than the per-scan plane (RMS normal error 0.33 -> 0.22 deg
+// when written; without the refit the ratio is 1), and the window must end one scan
+// before the newest.
+TEST(LidarFrontend, WindowPlaneWithTheCentredTwistFollowsAGait) {
+  const test::Scene scene = test::make_yard_scene(5);
+  test::SpinningLidar lidar;
+  lidar.rings = 64;
+  lidar.min_elevation_deg = -45;
+  lidar.max_elevation_deg = 45;
+  lidar.range_noise = 0.01;
+  const test::PoseFn gait = [](double t) {
+    const double ph = 2 * geometry::kPi * 2.0 * t;
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(0.8 * t, 0.0, 0.5 + 0.02 * std::sin(2 * ph));
+    T.linear() = geometry::rpy_to_rotation(Vec3(deg2rad(2.0) * std::sin(ph), deg2rad(2.0) * std::cos(ph), 0.0));
+    return T;
+  };
+  gpinit::LidarFrontend front;
+  ASSERT_TRUE(front.config().window_centred_twist);
+  std::vector<std::int64_t> stamps;
+  double e2_scan = 0, e2_window = 0;
+  int n_scan = 0, n_window = 0;
+  const auto normal_error_deg = [&](const lidar::GroundPlane& pl, std::int64_t stamp_ns) {
+    const Vec3 n_true = gait(1e-9 * static_cast<double>(stamp_ns)).linear().transpose() * Vec3::UnitZ();
+    return rad2deg(std::acos(std::clamp(pl.normal.dot(n_true), -1.0, 1.0)));
+  };
+  for (int k = 0; k < 30; ++k) {
+    const auto& r = front.process(test::simulate_scan(scene, lidar, gait, 0.1 * k, k));
+    stamps.push_back(r.odometry.stamp_ns);
+    if (k < 5) continue;  // the first scans start from an unknown twist
+    // The window's newest sample is the previous scan.
+    EXPECT_EQ(r.window.t_end_ns, stamps[stamps.size() - 2]) << k;
+    if (r.plane.valid) {
+      const double e = normal_error_deg(r.plane, r.odometry.stamp_ns);
+      e2_scan += e * e;
+      ++n_scan;
+    }
+    if (r.window_plane.valid) {
+      const double e = normal_error_deg(r.window_plane, r.window.t_end_ns);
+      e2_window += e * e;
+      ++n_window;
+    }
+  }
+  ASSERT_GT(n_scan, 20);
+  ASSERT_GT(n_window, 20);
+  const double rms_scan = std::sqrt(e2_scan / n_scan), rms_window = std::sqrt(e2_window / n_window);
+  EXPECT_LT(rms_window, 0.8 * rms_scan) << "per-scan plane " << rms_scan << " deg, window plane " << rms_window << " deg";
 }
 
 }  // namespace

@@ -82,6 +82,7 @@ int run_ground(const GroundArgs& a) {
   if (!a.ply_dir.empty()) std::filesystem::create_directories(a.ply_dir);
   std::vector<double> ms, heights, hold_h_err, hold_roll_err, hold_pitch_err, scan_h_err, scan_rp_err;
   int holding = 0;
+  std::vector<std::int64_t> stamps;  // odometry stamp per scan (the window's samples carry these)
   const int N = front.window().config().size;
   for (std::size_t i = 0; i < n; ++i) {
     const LidarScan scan = seq->lidar(i);
@@ -89,6 +90,7 @@ int run_ground(const GroundArgs& a) {
     const auto& r = front.process(scan);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     const auto& w = r.window;
+    stamps.push_back(r.odometry.stamp_ns);
     if (r.plane.valid) heights.push_back(r.plane.d);
     holding += w.holding;
     if (csv) {
@@ -119,12 +121,15 @@ int run_ground(const GroundArgs& a) {
         scan_h_err.push_back(std::abs(r.plane.d - g.height_m));
         scan_rp_err.push_back(rad2deg(std::acos(std::clamp(r.plane.normal.dot(g.normal_lidar.normalized()), -1.0, 1.0))));
       }
-      if (w.holding && i + 1 >= static_cast<std::size_t>(N)) {
+      // The window's newest sample (the front end's window may end a scan before this one).
+      std::size_t last = i;
+      while (last > 0 && stamps[last] != w.t_end_ns && i - last < 3) --last;
+      if (w.holding && stamps[last] == w.t_end_ns && last + 1 >= static_cast<std::size_t>(N)) {
         double h = 0;
         Vec3 nm = Vec3::Zero();
         for (int k = 0; k < N; ++k) {
-          h += truth.ground[i - k].height_m;
-          nm += truth.ground[i - k].normal_lidar.normalized();
+          h += truth.ground[last - k].height_m;
+          nm += truth.ground[last - k].normal_lidar.normalized();
         }
         h /= N;
         nm.normalize();
