@@ -53,15 +53,16 @@ VoxelMap::Key VoxelMap::key_of(const Point& p) const {
 }
 
 std::uint32_t VoxelMap::hash(const Key& k) const {
-  const std::uint32_t h = static_cast<std::uint32_t>(k.x) * 73856093u ^
-                          static_cast<std::uint32_t>(k.y) * 19349669u ^
-                          static_cast<std::uint32_t>(k.z) * 83492791u;
+  // The eight voxels of an aligned 2x2x2 block share a hash and take consecutive slots (two cache
+  // lines): nearest() probes a query's 2x2x2 neighbourhood, and the next query is close by.
+  const auto ux = static_cast<std::uint32_t>(k.x), uy = static_cast<std::uint32_t>(k.y),
+             uz = static_cast<std::uint32_t>(k.z);
+  std::uint32_t x = (ux >> 1) * 73856093u ^ (uy >> 1) * 19349669u ^ (uz >> 1) * 83492791u;
   // Final avalanche so that the low bits used by the mask are well mixed.
-  std::uint32_t x = h;
   x ^= x >> 16;
   x *= 0x7feb352du;
   x ^= x >> 15;
-  return x & mask_;
+  return ((x << 3) | (ux & 1u) | ((uy & 1u) << 1) | ((uz & 1u) << 2)) & mask_;
 }
 
 std::uint32_t VoxelMap::find(const Key& k) const { return find_from(k, hash(k)); }

@@ -4,7 +4,8 @@
 // World points are bucketed into cubic voxels of edge `voxel_size`. Each voxel keeps at most
 // `max_points_per_voxel` points, at least `voxel_size / sqrt(max_points_per_voxel)` apart. Voxels live
 // in a pool of `capacity` records allocated once at construction; the hash is open addressing
-// (power-of-two slots >= 2 x capacity, linear probing, backward-shift deletion). A doubly-linked
+// (power-of-two slots >= 2 x capacity, linear probing, backward-shift deletion; the eight voxels of
+// an aligned 2x2x2 block hash to neighbouring slots). A doubly-linked
 // LRU list orders voxels by their last insertion; when the pool is full the least recently updated
 // voxel is evicted. No operation allocates after construction.
 //
