@@ -738,12 +738,17 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   f.observability = u.observability;
   f.hessian_ok = u.ok;
 
-  // Stability: refine two disjoint halves (even / odd keyframes) from the same start.
+  // Stability: refine two disjoint halves (first / second half of the run, or even / odd keyframes;
+  // RefineConfig::subset_split) from the same start.
   if (config.check_subsets && keyframes.size() >= 2 && u.ok) {
     Problem A = P, B = P;
     A.kf_ids.clear();
     B.kf_ids.clear();
-    for (std::size_t i = 0; i < keyframes.size(); ++i) (i % 2 == 0 ? A : B).kf_ids.push_back(static_cast<int>(i));
+    const bool chronological = config.subset_split == RefineConfig::SubsetSplit::kChronological;
+    for (std::size_t i = 0; i < keyframes.size(); ++i) {
+      const bool in_a = chronological ? 2 * i < keyframes.size() : i % 2 == 0;
+      (in_a ? A : B).kf_ids.push_back(static_cast<int>(i));
+    }
     // Each half runs every level independently of the full problem, from the start extrinsic
     // displaced by +offset (half A) and -offset (half B) on every axis. From one common start, a
     // direction the edges hardly constrain stays where it started in both halves, and they agreed

@@ -67,6 +67,14 @@ struct RefineConfig {
   // true edge. Used to test whether the tops cause the camera-down (y) bias; default on (all edges).
   bool use_top_silhouettes = true;
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
+  // How the keyframes (in time order) are split into the two halves. Chronological: the first half
+  // of the run against the second. It sees an extrinsic that changed during the run (a bumped sensor)
+  // and a bias tied to one part of the route (scene, speed), because the halves do not share them.
+  // Interleaved (even / odd keyframes): each half spans the whole run, so the halves share both and
+  // can agree on a wrong answer (simulated car_urban seed 1 with a mid-run bump: refined 7.9 cm and
+  // 1.5 deg off, halves 3.2 cm apart against the 3 cm limit; seventh session).
+  enum class SubsetSplit { kChronological, kInterleaved };
+  SubsetSplit subset_split = SubsetSplit::kChronological;
   // The halves start from the start extrinsic displaced by +/- these on every axis (camera frame,
   // left perturbation): 2 x 4 cm x sqrt(3) = 14 cm and 0.7 deg apart, well above the subset gate
   // (3 cm / 0.3 deg), so they agree only where the edges pull both to the same place.

@@ -204,6 +204,33 @@ TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   }
 }
 
+// A sensor bumped mid-run: the first four keyframes see the true extrinsic, the last four one moved
+// 3 cm / 0.8 deg. The chronological halves (default) are the before and the after: they differ by the
+// bump, and the result is not converged. (Even / odd halves each hold both extrinsics; here they split
+// 14.8 cm apart, each half's LM pulled between the two, so the bump does not show as itself.)
+TEST(Refine, ChronologicalHalvesSeeAMidRunBump) {
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const Isometry3 T_bumped = perturb(T_true, Vec3(0.03, 0.0, 0.0), Vec3(0.0, deg2rad(0.8), 0.0));
+  const auto before = box_scene(K, T_true, 4, 7), after = box_scene(K, T_bumped, 4, 8);
+  std::vector<RefineKeyframe> kfs(before.begin(), before.end());
+  kfs.insert(kfs.end(), after.begin(), after.end());
+  const Isometry3 T0 = perturb(T_true, Vec3(0.04, -0.03, 0.04), Vec3(deg2rad(0.6), deg2rad(-0.5), deg2rad(0.4)));
+  const RefineResult r = refine_extrinsic(RefineConfig{}, K, kfs, T0);
+  ASSERT_TRUE(r.figures.subset_checked);
+  std::printf("[ figure ] chronological halves %.2f cm / %.3f deg apart (bump 3.00 cm / 0.800 deg); %s\n",
+              100 * r.figures.subset_translation_m, rad2deg(r.figures.subset_rotation_rad), r.reason.c_str());
+  EXPECT_NE(r.status, CalibrationStatus::kConverged) << r.reason;
+  // Half A is the before and half B the after: their difference is the bump.
+  const auto ea = geometry::extrinsic_error(r.T_half_a, T_true), eb = geometry::extrinsic_error(r.T_half_b, T_bumped);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(ea.translation[i]), 0.01) << "half A, axis " << i;
+    EXPECT_LT(std::abs(eb.translation[i]), 0.01) << "half B, axis " << i;
+  }
+  EXPECT_NEAR(r.figures.subset_translation_m, 0.03, 0.01);
+  EXPECT_NEAR(rad2deg(r.figures.subset_rotation_rad), 0.8, 0.2);
+}
+
 // Basin search (RefineConfig::basin_search, opt-in): from a GP-init-like start, rotation close but
 // the horizontal lever arm 40 cm forward and 15 cm sideways off with a large sigma on those axes,
 // the search finds the forward offset (measured: -0.375 m of the -0.40 m needed; sideways it chose 0)
@@ -285,6 +312,7 @@ TEST(Refine, SigmaIsAtLeastHalfTheHalvesDisagreementPerAxis) {
   }
   const Isometry3 T0 = perturb(T_true, Vec3(0.05, -0.04, 0.05), Vec3(deg2rad(0.8), deg2rad(-0.6), deg2rad(0.5)));
   RefineConfig cfg;
+  cfg.subset_split = RefineConfig::SubsetSplit::kInterleaved;  // the halves are the even / odd keyframes
   const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   cfg.subset_sigma_floor = false;
   const RefineResult m = refine_extrinsic(cfg, K, kfs, T0);
