@@ -177,7 +177,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   };
   std::vector<Motion> motions;
   for (int k = 0; k + 1 < n; ++k) {
-    if (kfs[k].segment != kfs[k + 1].segment) continue;
+    if (kfs[k].segment != kfs[k + 1].segment || !kfs[k + 1].lidar_step_ok) continue;
     Motion mo;
     const Isometry3 dl = kfs[k].T_world_lidar.inverse() * kfs[k + 1].T_world_lidar;
     const Isometry3 dc = kfs[k].T_world_camera.inverse() * kfs[k + 1].T_world_camera;

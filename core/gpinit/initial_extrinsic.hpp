@@ -32,6 +32,9 @@ struct GpKeyframe {
   Vec3 n_l = Vec3::UnitZ();   // unit, up; n·x + d = 0
   double d_l = 0;             // LiDAR height above its ground plane
   std::vector<Vec3> lidar_ground;  // LiDAR ground points (subsampled), LiDAR frame at this time
+  // False: the LiDAR odometry was degenerate along the travel in the span of the step from the
+  // previous keyframe; that step's LiDAR translation is not used (no motion row, no direction).
+  bool lidar_step_ok = true;
   // Camera side (SfM, already metric).
   int segment = 0;
   Isometry3 T_world_camera = Isometry3::Identity();

@@ -73,6 +73,10 @@ struct Calibrator::Impl {
     std::vector<Vec3> lidar_ground;
     int scale_segment = 0;      // SfM segment, split where a step collapsed
     double step_ratio = -1;     // LiDAR step / SfM step from the previous keyframe (same segment)
+    // Scans in the LiDAR span of the step from the previous keyframe whose odometry was degenerate
+    // along that step's travel (degenerate_along): the step's LiDAR translation is the motion
+    // model's there, so it gives no scale and GP-init does not use it (GpKeyframe::lidar_step_ok).
+    int degenerate_scans = 0;
   };
   struct RefineCandidate {
     std::int64_t stamp_ns = 0;
@@ -173,6 +177,20 @@ struct Calibrator::Impl {
     return samples_travel[static_cast<std::size_t>(it - samples.begin()) - 1];
   }
 
+  // Scans whose odometry was degenerate along `travel_world` (degenerate_along) among those the
+  // poses at t0 and t1 are interpolated from (the sample at or before t0 to the one at or after t1).
+  int degenerate_scans_between(std::int64_t t0, std::int64_t t1, const Vec3& travel_world) const {
+    auto first = std::upper_bound(samples.begin(), samples.end(), t0,
+                                  [](std::int64_t v, const LidarGroundSample& s) { return v < s.stamp_ns; });
+    if (first != samples.begin()) --first;
+    int n = 0;
+    for (auto it = first; it != samples.end(); ++it) {
+      if (degenerate_along(*it, travel_world, cfg.pipeline.degenerate_travel_min_cos)) ++n;
+      if (it->stamp_ns >= t1) break;
+    }
+    return n;
+  }
+
   // LiDAR pose at `t` by interpolation; false when t is not bracketed.
   bool lidar_pose(std::int64_t t, Isometry3* T, std::size_t* nearest) const {
     if (samples.empty() || t < samples.front().stamp_ns || t > samples.back().stamp_ns) return false;
@@ -233,9 +251,12 @@ struct Calibrator::Impl {
         last_sfm_segment = kf.segment;
       } else if (!ready.empty()) {
         const ReadyKeyframe& prev = ready.back();
+        r.degenerate_scans = degenerate_scans_between(prev.kf.stamp_ns, kf.stamp_ns,
+                                                      T_w_l.translation() - prev.T_world_lidar.translation());
         const double sl = (prev.T_world_lidar.inverse() * T_w_l).translation().norm();
         const double sc = (prev.kf.T_world_camera.inverse() * kf.T_world_camera).translation().norm();
-        if (sc > 1e-9 && sl >= cfg.initial_extrinsic.min_step_m) {
+        // A degenerate step is neither a ratio nor a collapse: the SfM chain is intact there.
+        if (sc > 1e-9 && sl >= cfg.initial_extrinsic.min_step_m && r.degenerate_scans == 0) {
           std::vector<double> ratios;
           for (auto it = ready.rbegin(); it != ready.rend() && it->scale_segment == scale_segments; ++it)
             if (it->step_ratio > 0) ratios.push_back(it->step_ratio);
@@ -369,6 +390,7 @@ struct Calibrator::Impl {
       g.d_l = r.d_l;
       g.lidar_ground = r.lidar_ground;
       g.segment = r.scale_segment;
+      g.lidar_step_ok = r.degenerate_scans == 0;
       g.T_world_camera = r.kf.T_world_camera;
       g.T_world_camera.translation() *= s;
       // Motion direction for the plane's motion check: mean over ± ground_motion_half_span_s.
@@ -455,15 +477,29 @@ struct Calibrator::Impl {
     const double travel = ready.empty() ? lidar_travel : travel_at(ready.back().kf.stamp_ns);
     result.quality["lidar_travel_m"] = travel;
     result.quality["lidar_rotation_deg"] = geometry::rad2deg(lidar_rotation);
+    // Keyframe steps left out because the LiDAR odometry was degenerate along their travel.
+    int steps = 0, degenerate_steps = 0;
+    for (std::size_t i = 1; i < ready.size(); ++i) {
+      if (ready[i].kf.segment != ready[i - 1].kf.segment) continue;
+      ++steps;
+      if (ready[i].degenerate_scans > 0) ++degenerate_steps;
+    }
+    result.quality["lidar_degenerate_steps"] = degenerate_steps;
+    const std::string degenerate_note =
+        degenerate_steps == 0 ? std::string()
+                              : "; " + std::to_string(degenerate_steps) + " of " + std::to_string(steps) +
+                                    " keyframe steps not used for the scale or the motion (LiDAR odometry "
+                                    "degenerate along the travel)";
     if (travel < cfg.pipeline.min_travel_m || static_cast<int>(kfs.size()) < cfg.pipeline.min_keyframes) {
       have_gp = false;
-      explain_failure(ReasonCode::kNotEnoughData,
+      explain_failure(degenerate_steps > 0 ? ReasonCode::kDegenerateDirection : ReasonCode::kNotEnoughData,
                       "only " + std::to_string(kfs.size()) + " scaled camera keyframes (need " +
-                          std::to_string(cfg.pipeline.min_keyframes) + ")");
+                          std::to_string(cfg.pipeline.min_keyframes) + ")" + degenerate_note);
       return;
     }
     gp = gpinit::solve_initial_extrinsic(kfs, cfg.initial_extrinsic);
     for (const auto& [k, v] : gp.quality) result.quality[k] = v;
+    gp.reason += degenerate_note;
     if (!gp.ok) {
       have_gp = false;
       explain_failure(gp.reason_code, gp.reason);

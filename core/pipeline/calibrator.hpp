@@ -15,6 +15,7 @@
 #include "core/pipeline/calibrator_config.hpp"
 #include "core/types.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,7 +34,19 @@ struct LidarGroundSample {
   int window_fill = 0;                       // scans holding in the LiDAR ground window after this one
   std::vector<Eigen::Vector3f> ground;       // ground points (subsampled), LiDAR frame
   std::vector<Eigen::Vector3f> non_ground;   // non-ground points (subsampled), for refinement
+  // Degeneracy of this scan's odometry update (lidar::OdometryResult::weak): the translation
+  // directions it did not constrain (unit, LiDAR frame), or no update at all (too few matches:
+  // every direction follows the motion model).
+  int weak_translation_count = 0;
+  std::array<Vec3, 3> weak_translation{};
+  bool odometry_unconstrained = false;
 };
+
+// True when `s`'s odometry update left a translation direction unconstrained that lies within
+// acos(min_cos) of `direction_world` (any direction, unit or not, in the world frame), or made no
+// update at all: a step through this scan has its LiDAR translation along `direction_world`
+// from the motion model, not from the measurement.
+bool degenerate_along(const LidarGroundSample& s, const Vec3& direction_world, double min_cos);
 
 namespace gpinit {
 class LidarFrontend;

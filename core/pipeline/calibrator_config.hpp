@@ -28,6 +28,12 @@ struct CalibratorPipelineConfig {
   // that it averages a gait cycle (legged robots step at 1-3 Hz) yet stays local on curved paths.
   double ground_motion_half_span_s = 0.5;
   double collapse_ratio = 0.3;       // SfM step vs LiDAR step: |ratio / median - 1| above = collapse
+  // A keyframe step whose LiDAR span holds a scan with an unconstrained translation direction within
+  // 60 deg of the travel (|cos| >= this) is not used for the scale nor by GP-init: at least half of
+  // that direction's drift goes into the step length. Directions further off tilt the step's
+  // direction by at most drift x sin / step; the motion-direction consensus handles those.
+  // Above 1: only scans with no odometry update at all count.
+  double degenerate_travel_min_cos = 0.5;
   double min_travel_m = 0.5;         // less LiDAR travel = standing still
   double pure_rotation_rad = 0.17;   // turned at least this much without travelling = pure rotation
   int lidar_ground_points = 3000;    // LiDAR ground points kept per scan (subsample)

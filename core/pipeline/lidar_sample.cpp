@@ -5,6 +5,7 @@
 #include "core/pipeline/calibrator.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace galibr {
 
@@ -25,6 +26,15 @@ void fill_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::Lida
   out->normal = r.plane.normal;
   out->d = r.plane.d;
   out->window_fill = r.window.valid_samples;
+  out->weak_translation_count = 0;
+  out->odometry_unconstrained = false;
+  for (int k = 0; k < r.odometry.weak_count; ++k) {
+    const lidar::WeakDirection& w = r.odometry.weak[static_cast<std::size_t>(k)];
+    if (!w.rotation.isZero() || w.translation.isZero() || out->weak_translation_count >= 3) continue;
+    out->weak_translation[static_cast<std::size_t>(out->weak_translation_count++)] = w.translation.normalized();
+  }
+  // All three weak (no update at all, too few matches): the translation is the motion model's.
+  out->odometry_unconstrained = out->weak_translation_count == 3;
   out->ground.clear();
   out->non_ground.clear();
   const auto& pts = frontend.points();
@@ -48,6 +58,16 @@ void fill_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::Lida
       ++i_non_ground;
     }
   }
+}
+
+bool degenerate_along(const LidarGroundSample& s, const Vec3& direction_world, double min_cos) {
+  if (s.odometry_unconstrained) return true;
+  const double len = direction_world.norm();
+  if (len <= 0) return s.weak_translation_count > 0;
+  const Vec3 d = s.T_world_lidar.linear().transpose() * direction_world / len;  // LiDAR frame
+  for (int k = 0; k < s.weak_translation_count; ++k)
+    if (std::abs(s.weak_translation[static_cast<std::size_t>(k)].dot(d)) >= min_cos) return true;
+  return false;
 }
 
 LidarGroundSample make_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::LidarFrameResult& r,

@@ -38,7 +38,7 @@ inline bool get_points(std::ifstream& i, std::vector<Eigen::Vector3f>& p) {
 }
 }  // namespace detail
 
-inline constexpr std::uint32_t kLidarCacheMagic = 0x47414c31;  // "GAL1"
+inline constexpr std::uint32_t kLidarCacheMagic = 0x47414c32;  // "GAL2"
 
 inline bool read_lidar_cache(const std::filesystem::path& file, std::vector<LidarGroundSample>* out) {
   std::ifstream in(file, std::ios::binary);
@@ -55,6 +55,13 @@ inline bool read_lidar_cache(const std::filesystem::path& file, std::vector<Lida
         !detail::get(in, s.normal.z()) || !detail::get(in, s.d))
       return false;
     s.plane_ok = ok != 0;
+    std::uint8_t unconstrained = 0;
+    if (!detail::get(in, s.weak_translation_count) || s.weak_translation_count < 0 || s.weak_translation_count > 3 ||
+        !detail::get(in, unconstrained))
+      return false;
+    s.odometry_unconstrained = unconstrained != 0;
+    for (auto& w : s.weak_translation)
+      if (!detail::get(in, w.x()) || !detail::get(in, w.y()) || !detail::get(in, w.z())) return false;
     if (!detail::get_points(in, s.ground) || !detail::get_points(in, s.non_ground)) return false;
   }
   return true;
@@ -75,6 +82,9 @@ inline void write_lidar_cache(const std::filesystem::path& file, const std::vect
       detail::put(o, s.normal.y());
       detail::put(o, s.normal.z());
       detail::put(o, s.d);
+      detail::put(o, s.weak_translation_count);
+      detail::put(o, static_cast<std::uint8_t>(s.odometry_unconstrained));
+      for (const auto& w : s.weak_translation) { detail::put(o, w.x()); detail::put(o, w.y()); detail::put(o, w.z()); }
       detail::put_points(o, s.ground);
       detail::put_points(o, s.non_ground);
     }

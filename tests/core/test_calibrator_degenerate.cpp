@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+
 using namespace galibr;
 using namespace galibr::test_scene;
 using geometry::deg2rad;
@@ -89,4 +92,67 @@ TEST(CalibratorSynthetic, NoDataAtAll) {
   const CalibrationResult r = cal.finish();
   EXPECT_EQ(r.reason_code, ReasonCode::kNotEnoughData);
   EXPECT_FALSE(r.has_init);
+}
+
+namespace {
+
+// A LiDAR odometry that is degenerate along the travel over [t0, t1] (a featureless stretch, or the
+// start-up before the map holds: sim car_urban seed 2, 40 scans): it reports the weak direction and
+// moves at `rate` x the true speed there, so its steps are that much short. 1.2 m/s along x.
+std::function<void(double, LidarGroundSample&)> degenerate_stretch(double t0, double t1, double rate) {
+  return [=](double t, LidarGroundSample& s) {
+    const double lost = (1 - rate) * 1.2 * std::clamp(t - t0, 0.0, t1 - t0);
+    s.T_world_lidar.translation().x() -= lost;
+    if (t >= t0 && t <= t1) {
+      s.weak_translation_count = 1;
+      s.weak_translation[0] = Vec3::UnitX();  // LiDAR x = the travel (no yaw)
+    }
+  };
+}
+
+// 5 s of the straight street drive; over [t0, t1] the odometry's steps are 25 % short (below the
+// 30 % collapse check, so the scale chain is not cut).
+CalibrationResult drive_with_degenerate_stretch(const CalibratorConfig& c, double t0, double t1) {
+  const auto K = vga();
+  Calibrator cal(c, K);
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); },
+        5.0, 30, 10, 0.013, degenerate_stretch(t0, t1, 0.75));
+  return cal.finish();
+}
+
+}  // namespace
+
+// The stretch covers more than half of the keyframe steps: taken as they are, the median scale is
+// 25 % short and the camera's ground height with it (next test). Its steps are left out of the scale
+// and of the motions, and the result says so.
+TEST(CalibratorSynthetic, DegenerateOdometryStretchIsNotUsedForTheScale) {
+  const CalibrationResult r = drive_with_degenerate_stretch(gp_only(), 1.2, 3.8);
+  ASSERT_TRUE(r.has_init) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kStreetRig);
+  EXPECT_LT(std::abs(e.translation.y()), 0.03) << e.translation.transpose();  // camera y = height axis
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 1.0) << e.rpy.transpose();
+  ASSERT_TRUE(r.quality.count("lidar_degenerate_steps"));
+  EXPECT_GT(r.quality.at("lidar_degenerate_steps"), 10);
+  EXPECT_NE(r.reason.find("degenerate along the travel"), std::string::npos) << r.reason;
+}
+
+// The same data with the check off (no weak direction is within acos(2) of anything): the scale
+// follows the odometry's short steps. Shows that the stretch above would bias the height.
+TEST(CalibratorSynthetic, DegenerateOdometryStretchBiasesTheHeightWhenUsed) {
+  CalibratorConfig off = gp_only();
+  off.pipeline.degenerate_travel_min_cos = 2.0;
+  const CalibrationResult r = drive_with_degenerate_stretch(off, 1.2, 3.8);
+  ASSERT_TRUE(r.has_init) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kStreetRig);
+  EXPECT_GT(std::abs(e.translation.y()), 0.1) << e.translation.transpose();
+  EXPECT_EQ(r.reason.find("degenerate along the travel"), std::string::npos) << r.reason;
+}
+
+// Degenerate along the travel all the way: nothing gives the scale, and the reason says why.
+TEST(CalibratorSynthetic, OdometryDegenerateThroughoutIsReported) {
+  const CalibrationResult r = drive_with_degenerate_stretch(gp_only(), -1.0, 8.0);
+  EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
+  EXPECT_FALSE(r.has_init);
+  EXPECT_EQ(r.reason_code, ReasonCode::kDegenerateDirection) << r.reason;
+  EXPECT_NE(r.reason.find("degenerate along the travel"), std::string::npos) << r.reason;
 }

@@ -137,17 +137,21 @@ inline LidarGroundSample lidar_sample(std::int64_t stamp, const Isometry3& T_wor
 }
 
 // Feeds a calibrator with a rig moving along `pose(t)` (T_world_lidar at time t in s):
-// camera at `cam_hz`, LiDAR at `lidar_hz` with an offset between the two clocks.
+// camera at `cam_hz`, LiDAR at `lidar_hz` with an offset between the two clocks. `lidar_fault`, when
+// given, may alter each LiDAR sample (at its time t) before it is fed: the odometry's errors.
 inline void drive(Calibrator& cal, const Scene& scene, const CameraIntrinsics& K, const Isometry3& T_camera_lidar,
                   const std::function<Isometry3(double)>& pose, double duration_s, double cam_hz = 30,
-                  double lidar_hz = 10, double lidar_offset_s = 0.013) {
+                  double lidar_hz = 10, double lidar_offset_s = 0.013,
+                  const std::function<void(double, LidarGroundSample&)>& lidar_fault = {}) {
   const Isometry3 T_l_c = T_camera_lidar.inverse();
   int ci = 0, li = 0;
   while (true) {
     const double tc = ci / cam_hz, tl = lidar_offset_s + li / lidar_hz;
     if (tc > duration_s && tl > duration_s) break;
     if (tl <= tc) {
-      cal.add_lidar_sample(lidar_sample(static_cast<std::int64_t>(tl * 1e9), pose(tl), scene.ground));
+      LidarGroundSample ls = lidar_sample(static_cast<std::int64_t>(tl * 1e9), pose(tl), scene.ground);
+      if (lidar_fault) lidar_fault(tl, ls);
+      cal.add_lidar_sample(ls);
       ++li;
     } else {
       CameraFrame f;
