@@ -20,6 +20,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <Eigen/Eigenvalues>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +41,119 @@ double mean(const std::vector<double>& v) {
   return s / v.size();
 }
 
+// Split of each kept keyframe's ground-row residual (the calibrator's height observation: the
+// camera's ground points, mean m_c, placed in the LiDAR frame by the solved extrinsic, against the
+// local LiDAR plane fitted to the LiDAR ground within 1 m of them; residual = n_l . x + d_l along
+// n_l, > 0: the camera points sit above the LiDAR plane). In the true LiDAR frame at the keyframe's
+// time, exactly (up to n_l vs the true patch normal):
+//   residual = cam + patch + lidar + rot + dt,  in cm, where
+//   cam   = the camera points placed with the TRUE extrinsic, mean height above the true terrain
+//           under each (depth: triangulation and scale)
+//   scale = the part of cam from the scale: (1 - r) n_l . R s m_c, r = true / estimated camera step
+//           (median over the scale segment)
+//   patch = the true terrain under the camera points above the plane through the true terrain under
+//           the LiDAR points (the two sensors' patches differ: curvature, point distribution)
+//   lidar = the local LiDAR plane's error against that true plane, at the true-placed m_c
+//   rot   = the solved rotation's part: n_l . (R_est^T - R_true^T) s m_c
+//   dt    = the solved lever arm's error along n_l (the height error).
+// The solve drives the mean residual to ~0, so cam + patch + lidar (the data's bias) ends up in
+// dt and rot together.
+void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpinit::GpKeyframe>& kfs,
+                 const galibr::gpinit::InitialExtrinsic& gp, const galibr::CalibrationResult& res) {
+  using galibr::Vec3;
+  using galibr::Isometry3;
+  if (!res.has_init) return;
+  const auto& world = sc.world;
+  const auto& terrain = world.terrain();
+  const Isometry3 Te = res.T_camera_lidar_init.inverse(), Tt = sc.T_camera_lidar.inverse();  // T_lidar_camera
+  const double s = gp.scale_correction;
+  const std::int64_t off = sc.scan_stamps_ns.front();  // the dataset's clock starts at scan 0 (sim_writer_kitti)
+  // True scale per segment: median true camera step / metric camera step.
+  std::map<int, std::vector<double>> ratio;
+  for (std::size_t k = 1; k < kfs.size(); ++k) {
+    if (kfs[k].segment != kfs[k - 1].segment) continue;
+    const double e = s * (kfs[k].T_world_camera.translation() - kfs[k - 1].T_world_camera.translation()).norm();
+    const double t = (sc.sim_T_camera(kfs[k].stamp_ns + off).translation() - sc.sim_T_camera(kfs[k - 1].stamp_ns + off).translation()).norm();
+    if (e > 1e-6) ratio[kfs[k].segment].push_back(t / e);
+  }
+  std::printf("patch split per kept keyframe (cm along the local LiDAR normal; residual = cam + patch + lidar + rot + dt):\n");
+  std::printf("%3s %6s %6s %7s %7s %7s %7s %7s %7s %6s\n", "kf", "fwd_m", "resid", "cam", "scale", "lidar", "patch", "rot",
+              "dt", "nlid");
+  std::vector<double> acc[8];
+  for (std::size_t k = 0; k < kfs.size(); ++k) {
+    const auto& g = kfs[k];
+    if (k >= gp.plane_kept.size() || !gp.plane_kept[k] || g.camera_ground.empty()) continue;
+    const Isometry3 Tl = sc.sim_T_lidar(g.stamp_ns + off);
+    Vec3 mc = Vec3::Zero();
+    for (const auto& p : g.camera_ground) mc += p;
+    mc /= static_cast<double>(g.camera_ground.size());
+    // Local LiDAR ground: within 1 m (horizontal, LiDAR frame) of a camera point placed by the estimate.
+    std::vector<Vec3> cam_l;
+    for (const auto& p : g.camera_ground) cam_l.push_back(Te * (s * p));
+    std::vector<Vec3> loc;
+    for (const auto& q : g.lidar_ground)
+      for (const auto& c : cam_l)
+        if ((q - c).head<2>().squaredNorm() < 1.0) { loc.push_back(q); break; }
+    if (loc.size() < 10) continue;
+    auto fit = [](const std::vector<Vec3>& pts, Vec3* n, double* d) {
+      Vec3 m = Vec3::Zero();
+      for (const auto& q : pts) m += q;
+      m /= static_cast<double>(pts.size());
+      galibr::Mat3 C = galibr::Mat3::Zero();
+      for (const auto& q : pts) C += (q - m) * (q - m).transpose();
+      Eigen::SelfAdjointEigenSolver<galibr::Mat3> es(C);
+      *n = es.eigenvectors().col(0);
+      if (n->z() < 0) *n = -*n;
+      *d = -n->dot(m);
+    };
+    Vec3 nl;
+    double dl;
+    fit(loc, &nl, &dl);
+    // The true terrain under the LiDAR points (true LiDAR pose), back in the LiDAR frame.
+    std::vector<Vec3> loc_true;
+    for (const auto& q : loc) {
+      const Vec3 w = Tl * q;
+      loc_true.push_back(Tl.inverse() * Vec3(w.x(), w.y(), terrain.height(w.x(), w.y())));
+    }
+    Vec3 nt;
+    double dt_plane;
+    fit(loc_true, &nt, &dt_plane);
+    // Camera points with the true extrinsic, and the true terrain under each.
+    const galibr::Mat3 Tl_inv = Tl.inverse().linear();
+    const Vec3 Tl_inv_t = Tl.inverse().translation();
+    auto terrain_under = [&](const Vec3& x_l) {
+      const Vec3 w = Tl * x_l;
+      return Vec3(Tl_inv * Vec3(w.x(), w.y(), terrain.height(w.x(), w.y())) + Tl_inv_t);
+    };
+    double cam = 0, patch = 0;
+    for (const auto& p : g.camera_ground) {
+      const Vec3 xp = Tt * (s * p);
+      const Vec3 tp = terrain_under(xp);
+      cam += nl.dot(xp - tp);
+      patch += nt.dot(tp) + dt_plane;
+    }
+    cam /= static_cast<double>(g.camera_ground.size());
+    patch /= static_cast<double>(g.camera_ground.size());
+    const Vec3 x_true_ext = Tt * (s * mc);
+    const Vec3 x_est = Te * (s * mc);
+    const double resid = nl.dot(x_est) + dl;
+    double s_true = NAN;
+    if (auto it = ratio.find(g.segment); it != ratio.end() && !it->second.empty()) s_true = median(it->second);
+    const double scale = (1.0 - s_true) * nl.dot(Tt.linear() * (s * mc));
+    const double lidar = (nl.dot(x_true_ext) + dl) - (nt.dot(x_true_ext) + dt_plane);
+    const double rot = nl.dot((Te.linear() - Tt.linear()) * (s * mc));
+    const double dtr = nl.dot(Te.translation() - Tt.translation());
+    const double v[8] = {x_true_ext.x(), resid, cam, scale, lidar, patch, rot, dtr};
+    for (int i = 0; i < 8; ++i) acc[i].push_back(v[i]);
+    std::printf("%3zu %6.1f %6.2f %7.2f %7.2f %7.2f %7.2f %7.2f %7.2f %6zu\n", k, x_true_ext.x(), 100 * resid, 100 * cam,
+                100 * scale, 100 * lidar, 100 * patch, 100 * rot, 100 * dtr, loc.size());
+  }
+  std::printf("patch split, mean over kept: fwd %.1f m, resid %.2f, cam %.2f (scale %.2f), lidar %.2f, patch %.2f, rot %.2f, "
+              "dt %.2f cm\n",
+              mean(acc[0]), 100 * mean(acc[1]), 100 * mean(acc[2]), 100 * mean(acc[3]), 100 * mean(acc[4]),
+              100 * mean(acc[5]), 100 * mean(acc[6]), 100 * mean(acc[7]));
+}
+
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
         double corridor) {
   auto seq = galibr::drivers::open_sequence(dataset);
@@ -55,6 +170,10 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   const auto& world = sc->world;
   const auto& terrain = world.terrain();
   const double road = sc->preset.world.road_half_width;
+  // The dataset's stamps count from scan 0's start (tools/galibr/lib/sim_writer_kitti.cpp: times.txt
+  // minus scan_stamps_ns.front()); the simulator's from t0_ns. Before this offset every truth figure
+  // here was taken at the trajectory's start pose (sessions 5-6).
+  const std::int64_t off = sc->scan_stamps_ns.front();
   std::FILE* pf = points_out.empty() ? nullptr : std::fopen(points_out.c_str(), "w");
   if (pf) std::fprintf(pf, "kf kept depth_m depth_err_m hit_material hit_above_terrain_m lateral_m est_above_terrain_m\n");
   std::printf("status %s (%s); scale_correction %.4f; planes used %d\n", galibr::to_string(res.status),
@@ -64,7 +183,7 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   std::vector<double> all_dc, all_dl, all_hit, all_derr, all_estz, all_lgz;
   for (std::size_t k = 0; k < kfs.size(); ++k) {
     const auto& g = kfs[k];
-    const galibr::Isometry3 Tc = sc->sim_T_camera(g.stamp_ns), Tl = sc->sim_T_lidar(g.stamp_ns);
+    const galibr::Isometry3 Tc = sc->sim_T_camera(g.stamp_ns + off), Tl = sc->sim_T_lidar(g.stamp_ns + off);
     const bool kept = k < gp.plane_kept.size() && gp.plane_kept[k];
     std::vector<double> derr, hitz, estz, depth;
     int obj = 0, curb = 0, offroad = 0;
@@ -116,6 +235,7 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   std::printf("kept planes: mean dc_err %.2f cm, dl_err %.2f cm, hit above terrain %.2f cm, depth err %.2f %%, "
               "est. point above terrain %.2f cm, LiDAR ground above terrain %.2f cm\n",
               mean(all_dc), mean(all_dl), mean(all_hit), mean(all_derr), mean(all_estz), mean(all_lgz));
+  patch_split(*sc, kfs, gp, res);
   if (res.has_init) {
     const galibr::Isometry3 E = res.T_camera_lidar_init * sc->T_camera_lidar.inverse();
     std::printf("GP-init error (camera axes) x %.2f y %.2f z %.2f cm\n", 100 * E.translation().x(),
