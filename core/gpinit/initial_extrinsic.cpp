@@ -72,37 +72,52 @@ struct GroundIndex {
 
 // Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): the LiDAR
 // ground points within `radius` of a camera ground point, measured along the ground.
+// matched_weights: each camera point spreads a weight of 1 over its LiDAR neighbours, so that the
+// plane is fitted to the LiDAR ground with the camera points' own distribution over the patch (on
+// curved ground a plane through every neighbour equally sits cm off the terrain under the camera
+// points: sim car_rural, `galibr gpdiag`'s "patch" column); `cam_used` (optional) marks the camera
+// points that have a neighbour, i.e. that the plane represents.
 bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec3>& cam_pts_l, double radius,
-                 int min_pts, Vec3* n, double* d) {
+                 int min_pts, bool matched_weights, Vec3* n, double* d, std::vector<char>* cam_used = nullptr) {
+  if (cam_used) cam_used->assign(cam_pts_l.size(), 0);
   if (kf.lidar_ground.empty() || cam_pts_l.empty() || !(radius > 0)) return false;
   if (!index.built) index.build(kf, radius);
   const Vec3 up = index.up;
   const double r2 = radius * radius;
-  std::vector<char> near(kf.lidar_ground.size(), 0);
-  for (const auto& x : cam_pts_l) {
+  std::vector<double> weight(kf.lidar_ground.size(), 0.0);
+  std::vector<int> nb;
+  for (std::size_t c = 0; c < cam_pts_l.size(); ++c) {
+    const Vec3& x = cam_pts_l[c];
     std::int64_t xi, xj;
     index.cell_of(x, &xi, &xj);
+    nb.clear();
     for (std::int64_t di = -1; di <= 1; ++di)
       for (std::int64_t dj = -1; dj <= 1; ++dj) {
         const GroundIndex::Entry key{xi + di, xj + dj, -1};
         const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
         for (auto it = range.first; it != range.second; ++it) {
-          if (near[it->point]) continue;
           Vec3 dv = kf.lidar_ground[it->point] - x;
           dv -= dv.dot(up) * up;
-          if (dv.squaredNorm() < r2) near[it->point] = 1;
+          if (dv.squaredNorm() < r2) nb.push_back(it->point);
         }
       }
+    if (nb.empty()) continue;
+    if (cam_used) (*cam_used)[c] = 1;
+    for (int j : nb) {
+      if (matched_weights) weight[j] += 1.0 / static_cast<double>(nb.size());
+      else weight[j] = 1.0;
+    }
   }
-  std::vector<const Vec3*> sel;
-  for (std::size_t k = 0; k < near.size(); ++k)
-    if (near[k]) sel.push_back(&kf.lidar_ground[k]);
-  if (static_cast<int>(sel.size()) < min_pts) return false;
+  int count = 0;
+  double wsum = 0;
   Vec3 mean = Vec3::Zero();
-  for (auto* q : sel) mean += *q;
-  mean /= sel.size();
+  for (std::size_t k = 0; k < weight.size(); ++k)
+    if (weight[k] > 0) { ++count; wsum += weight[k]; mean += weight[k] * kf.lidar_ground[k]; }
+  if (count < min_pts) return false;
+  mean /= wsum;
   Mat3 C = Mat3::Zero();
-  for (auto* q : sel) C += (*q - mean) * (*q - mean).transpose();
+  for (std::size_t k = 0; k < weight.size(); ++k)
+    if (weight[k] > 0) C += weight[k] * (kf.lidar_ground[k] - mean) * (kf.lidar_ground[k] - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Mat3> es(C);
   Vec3 nn = es.eigenvectors().col(0);
   if (nn.dot(up) < 0) nn = -nn;
@@ -238,7 +253,8 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
         std::vector<Vec3> pl;
         pl.reserve(kfs[k].camera_ground.size());
         for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
-        local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &n_loc[k], &d_loc[k]);
+        local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, cfg.local_matched_weights,
+                    &n_loc[k], &d_loc[k]);
       }
     }
     // --- rotation ---
@@ -321,27 +337,35 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       double b;
       double sigma;
       bool ground;
+      Vec3 n_l = Vec3::UnitZ(), m_c = Vec3::Zero();  // ground rows: local LiDAR plane, mean camera point
+      double d_l = 0;
     };
     std::vector<Row> rows;
     for (int k = 0; k < n; ++k) {
       if (!out.plane_kept[k] || kfs[k].camera_ground.empty()) continue;
       std::vector<Vec3> pl;
       pl.reserve(kfs[k].camera_ground.size());
-      Vec3 mean_c = Vec3::Zero();
-      for (const auto& p : kfs[k].camera_ground) {
-        pl.push_back(R_l_c * (scale * p) + t_l_c);
-        mean_c += p;
-      }
-      mean_c /= kfs[k].camera_ground.size();
+      for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
       Vec3 nl = kfs[k].n_l;
       double dl = kfs[k].d_l;
-      local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &nl, &dl);
+      std::vector<char> used;
+      const bool local = local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points,
+                                     cfg.local_matched_weights, &nl, &dl, &used);
+      // The camera points the local plane represents (all when it fell back to the scan's plane).
+      Vec3 mean_c = Vec3::Zero();
+      int nc = 0;
+      for (std::size_t i = 0; i < kfs[k].camera_ground.size(); ++i)
+        if (!local || !cfg.local_matched_weights || used[i]) { mean_c += kfs[k].camera_ground[i]; ++nc; }
+      mean_c /= std::max(nc, 1);
       Row r;
       r.a.head<3>() = nl;
       r.a(3) = nl.dot(R_l_c * mean_c);
       r.b = -dl;
       r.sigma = sig_g;
       r.ground = true;
+      r.n_l = nl;
+      r.d_l = dl;
+      r.m_c = mean_c;
       rows.push_back(r);
     }
     ground_rows = static_cast<int>(rows.size());
@@ -413,7 +437,19 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       for (const auto& mo : motions)
         if (mo.kept) ji.motions.push_back(JointMotionRow{mo.m, sig_v, mo.sigma_m * std::sqrt(mscale)});
       for (const auto& r : rows)
-        if (r.ground) ji.ground.push_back(JointGroundRow{r.a, r.b, sig_g});
+        if (r.ground) {
+          JointGroundRow jg;
+          jg.a = r.a;
+          jg.b = r.b;
+          jg.sigma_m = sig_g;
+          if (cfg.joint_ground_rotation) {
+            jg.from_points = true;
+            jg.n_l = r.n_l;
+            jg.d_l = r.d_l;
+            jg.m_c = r.m_c;
+          }
+          ji.ground.push_back(jg);
+        }
       ji.scale_length_m = scale_length;
       JointMotionConfig jc;
       jc.min_info = min_info;

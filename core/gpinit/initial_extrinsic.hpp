@@ -57,6 +57,13 @@ struct InitialExtrinsicConfig {
   double reject_floor_rad = 0.01;
   double local_radius_m = 1.0;           // LiDAR ground near the camera's ground points
   bool local_normals = true;             // rotation from the LiDAR normal of that local ground too
+  // The local LiDAR plane weighted so that every camera point counts once (each spreads a weight of 1
+  // over its LiDAR neighbours), and the camera mean over the points with a neighbour: both sensors
+  // then measure the same patch with the same distribution (curved ground: sim car_rural).
+  // Off: measured (seventh session, with joint_ground_rotation on, 40 scans) car_urban h all <= 2 cm
+  // but car_rural 3.24 / 0.02 / 2.26 / 2.06 / 1.70 cm against 3.73 / -0.63 / 1.52 / 1.42 / 3.63 off,
+  // KITTI roll 0.08 -> 0.24 deg: no net gain yet (README "Camera GP-init").
+  bool local_matched_weights = false;
   int min_local_points = 10;
   double step_sigma_m = 0.01;            // hand-eye rows: sigma = step_sigma + step_sigma_rel·|p_l|
   double step_sigma_rel = 0.02;
@@ -76,6 +83,10 @@ struct InitialExtrinsicConfig {
   // Rotation, lever arm and scale solved jointly from every keyframe motion after each alternation
   // (joint_motion.hpp). Off: the alternation's Wahba rotation and its translation (the old result).
   bool joint_lever_arm = true;
+  // The joint solve's ground rows follow its rotation (JointGroundRow::from_points) instead of being
+  // held at the alternation's. Off: measured (seventh session) rover_yard h 1.20 / 1.37 / 1.29 / 2.56 /
+  // 1.11 cm against 1.13 / 1.39 / 1.34 / 2.62 / 1.24 off; cars mixed (rural seeds 1, 5 better, 2, 4 worse).
+  bool joint_ground_rotation = false;
 };
 
 struct InitialExtrinsic {

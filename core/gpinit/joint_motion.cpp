@@ -62,7 +62,8 @@ Residuals residuals(const JointMotionInput& in, const Mat3& R, const Vec4& x, do
   }
   for (const auto& g : in.ground) {
     block(Block::kGround, 1);
-    r.push_back((g.a.dot(x) - g.b) / g.sigma_m);
+    if (g.from_points) r.push_back((g.n_l.dot(s * (R.transpose() * g.m_c) + t) + g.d_l) / g.sigma_m);
+    else r.push_back((g.a.dot(x) - g.b) / g.sigma_m);
   }
   out.r = Eigen::Map<const VecX>(r.data(), static_cast<Eigen::Index>(r.size()));
   return out;
