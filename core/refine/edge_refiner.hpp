@@ -67,14 +67,16 @@ struct RefineConfig {
   // true edge. Used to test whether the tops cause the camera-down (y) bias; default on (all edges).
   bool use_top_silhouettes = true;
   bool check_subsets = true;         // refine two disjoint keyframe halves and compare
-  // How the keyframes (in time order) are split into the two halves. Chronological: the first half
-  // of the run against the second. It sees an extrinsic that changed during the run (a bumped sensor)
-  // and a bias tied to one part of the route (scene, speed), because the halves do not share them.
-  // Interleaved (even / odd keyframes): each half spans the whole run, so the halves share both and
-  // can agree on a wrong answer (simulated car_urban seed 1 with a mid-run bump: refined 7.9 cm and
-  // 1.5 deg off, halves 3.2 cm apart against the 3 cm limit; seventh session).
-  enum class SubsetSplit { kChronological, kInterleaved };
-  SubsetSplit subset_split = SubsetSplit::kChronological;
+  // How the keyframes (in time order) are split into the two halves. Interleaved (even / odd
+  // keyframes, default): each half spans the whole run. Chronological: the first half of the run
+  // against the second; it sees an extrinsic that changed during the run (a bumped sensor), which
+  // even / odd halves share (simulated car_urban seed 1 with a mid-run bump: refined 7.9 cm / 1.5 deg
+  // off, halves 3.2 cm apart against the 3 cm limit; chronological 6.1 cm / 1.8 deg), but each half
+  // then sees only part of the route: on KITTI the two GP-init-sized starts that converge within
+  // 1.5 cm with even / odd halves end with sigma x 8.1 / 2.2 cm from the chronological floor
+  // (seventh session). Opt-in until a bump can be told from a weak half.
+  enum class SubsetSplit { kInterleaved, kChronological };
+  SubsetSplit subset_split = SubsetSplit::kInterleaved;
   // The halves start from the start extrinsic displaced by +/- these on every axis (camera frame,
   // left perturbation): 2 x 4 cm x sqrt(3) = 14 cm and 0.7 deg apart, well above the subset gate
   // (3 cm / 0.3 deg), so they agree only where the edges pull both to the same place.

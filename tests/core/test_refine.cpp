@@ -205,7 +205,7 @@ TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
 }
 
 // A sensor bumped mid-run: the first four keyframes see the true extrinsic, the last four one moved
-// 3 cm / 0.8 deg. The chronological halves (default) are the before and the after: they differ by the
+// 3 cm / 0.8 deg. The chronological halves (opt-in) are the before and the after: they differ by the
 // bump, and the result is not converged. (Even / odd halves each hold both extrinsics; here they split
 // 14.8 cm apart, each half's LM pulled between the two, so the bump does not show as itself.)
 TEST(Refine, ChronologicalHalvesSeeAMidRunBump) {
@@ -216,7 +216,9 @@ TEST(Refine, ChronologicalHalvesSeeAMidRunBump) {
   std::vector<RefineKeyframe> kfs(before.begin(), before.end());
   kfs.insert(kfs.end(), after.begin(), after.end());
   const Isometry3 T0 = perturb(T_true, Vec3(0.04, -0.03, 0.04), Vec3(deg2rad(0.6), deg2rad(-0.5), deg2rad(0.4)));
-  const RefineResult r = refine_extrinsic(RefineConfig{}, K, kfs, T0);
+  RefineConfig cfg;
+  cfg.subset_split = RefineConfig::SubsetSplit::kChronological;
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0);
   ASSERT_TRUE(r.figures.subset_checked);
   std::printf("[ figure ] chronological halves %.2f cm / %.3f deg apart (bump 3.00 cm / 0.800 deg); %s\n",
               100 * r.figures.subset_translation_m, rad2deg(r.figures.subset_rotation_rad), r.reason.c_str());
