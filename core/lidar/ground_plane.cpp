@@ -24,22 +24,8 @@ const GroundPlane& GroundPlaneEstimator::fit(const Eigen::Vector3f* pts, const P
   plane_ = GroundPlane{};
   state_ = config_.seed ? config_.seed : 1u;
   cand_.clear();
-  const float rmin2 = static_cast<float>(config_.min_radius * config_.min_radius);
-  const float rmax2 = static_cast<float>(config_.max_radius * config_.max_radius);
-  std::size_t total = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (labels[i] != PointLabel::kGround) continue;
-    const float r2 = pts[i].head<2>().squaredNorm();
-    if (r2 >= rmin2 && r2 <= rmax2) ++total;
-  }
-  const std::size_t stride = std::max<std::size_t>(1, (total + config_.max_candidates - 1) / config_.max_candidates);
-  std::size_t seen = 0;
-  for (std::size_t i = 0; i < n && cand_.size() < config_.max_candidates; ++i) {
-    if (labels[i] != PointLabel::kGround) continue;
-    const float r2 = pts[i].head<2>().squaredNorm();
-    if (r2 < rmin2 || r2 > rmax2) continue;
-    if (seen++ % stride == 0) cand_.push_back(pts[i]);
-  }
+  for_each_plane_candidate(config_, pts, labels, n, config_.max_candidates,
+                           [&](std::size_t i) { cand_.push_back(pts[i]); });
   const int m = static_cast<int>(cand_.size());
   plane_.candidates = m;
   if (m < std::max(3, config_.min_inliers)) return plane_;

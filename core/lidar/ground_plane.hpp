@@ -6,6 +6,7 @@
 #include "core/lidar/travel_ground.hpp"
 #include "core/types.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -40,6 +41,31 @@ struct GroundPlane {
 // R_ground_sensor = Rz(yaw) Ry(pitch) Rx(roll): n = (-sin p, cos p sin r, cos p cos r).
 inline double plane_roll(const Vec3& n) { return std::atan2(n.y(), n.z()); }
 inline double plane_pitch(const Vec3& n) { return std::atan2(-n.x(), std::hypot(n.y(), n.z())); }
+
+// The points a plane is fitted to: TRAVEL ground within [min_radius, max_radius] of the sensor
+// (horizontal distance), every stride-th so that at most `max_count` remain. Calls take(i) for each
+// selected index i, in order.
+template <typename Take>
+void for_each_plane_candidate(const GroundPlaneConfig& config, const Eigen::Vector3f* pts, const PointLabel* labels,
+                              std::size_t n, std::size_t max_count, Take take) {
+  const float rmin2 = static_cast<float>(config.min_radius * config.min_radius);
+  const float rmax2 = static_cast<float>(config.max_radius * config.max_radius);
+  const auto selectable = [&](std::size_t i) {
+    if (labels[i] != PointLabel::kGround) return false;
+    const float r2 = pts[i].head<2>().squaredNorm();
+    return r2 >= rmin2 && r2 <= rmax2;
+  };
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += selectable(i) ? 1 : 0;
+  if (max_count == 0) return;
+  const std::size_t stride = std::max<std::size_t>(1, (total + max_count - 1) / max_count);
+  std::size_t seen = 0, taken = 0;
+  for (std::size_t i = 0; i < n && taken < max_count; ++i) {
+    if (!selectable(i) || seen++ % stride != 0) continue;
+    take(i);
+    ++taken;
+  }
+}
 
 class GroundPlaneEstimator {
  public:
