@@ -10,6 +10,20 @@ namespace galibr::gpinit {
 
 namespace {
 
+// The window's input for one scan: its odometry pose and its plane.
+GroundSample ground_sample(std::int64_t stamp_ns, const Isometry3& T_world_lidar, const lidar::GroundPlane& plane,
+                           bool degenerate) {
+  GroundSample s;
+  s.stamp_ns = stamp_ns;
+  s.R_world_sensor = T_world_lidar.linear();
+  s.p_world_sensor = T_world_lidar.translation();
+  s.has_ground = plane.valid;
+  s.normal = plane.normal;
+  s.offset = plane.d;
+  s.degenerate = degenerate;
+  return s;
+}
+
 // Rotation taking the unit normal n onto +z (minimal rotation).
 Mat3 level_from_normal(const Vec3& n) {
   return Eigen::Quaterniond::FromTwoVectors(n.normalized(), Vec3::UnitZ()).toRotationMatrix();
@@ -90,16 +104,9 @@ const LidarFrameResult& LidarFrontend::process(const LidarScan& scan) {
   have_prev_ = true;
 
   if (!config_.window_centred_twist) {
-    GroundSample sample;
-    sample.stamp_ns = result_.odometry.stamp_ns;
-    sample.R_world_sensor = T.linear();
-    sample.p_world_sensor = T.translation();
-    sample.has_ground = result_.plane.valid;
-    sample.normal = result_.plane.normal;
-    sample.offset = result_.plane.d;
-    sample.degenerate = result_.odometry.degenerate;
     result_.window_plane = result_.plane;
-    result_.window = window_.add(sample);
+    result_.window = window_.add(
+        ground_sample(result_.odometry.stamp_ns, T, result_.plane, result_.odometry.degenerate));
     return result_;
   }
   // One scan late: the previous scan's plane with the centred twist, then keep this scan for the next.
@@ -124,31 +131,15 @@ void LidarFrontend::store_late(const LidarScan& scan) {
   const auto& pts = odometry_.deskewed();
   const auto& labels = travel_.labels();
   const auto& src = odometry_.source_index();
-  const lidar::GroundPlaneConfig& pc = config_.plane;
-  const float rmin2 = static_cast<float>(pc.min_radius * pc.min_radius);
-  const float rmax2 = static_cast<float>(pc.max_radius * pc.max_radius);
   const std::size_t n = std::min({pts.size(), labels.size(), src.size()});
-  const std::size_t cap = late_raw_.capacity();
-  std::size_t total = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (labels[i] != lidar::PointLabel::kGround) continue;
-    const float r2 = pts[i].head<2>().squaredNorm();
-    if (r2 >= rmin2 && r2 <= rmax2) ++total;
-  }
-  const std::size_t stride = std::max<std::size_t>(1, (total + cap - 1) / cap);
   const double t_mid = 1e-9 * static_cast<double>(result_.odometry.stamp_ns - scan.stamp_ns);
   late_raw_.clear();
   late_tau_.clear();
-  std::size_t seen = 0;
-  for (std::size_t i = 0; i < n && late_raw_.size() < cap; ++i) {
-    if (labels[i] != lidar::PointLabel::kGround) continue;
-    const float r2 = pts[i].head<2>().squaredNorm();
-    if (r2 < rmin2 || r2 > rmax2) continue;
-    if (seen++ % stride != 0) continue;
+  lidar::for_each_plane_candidate(config_.plane, pts.data(), labels.data(), n, late_raw_.capacity(), [&](std::size_t i) {
     const LidarPoint& q = scan.points[src[i]];
     late_raw_.emplace_back(q.x, q.y, q.z);
     late_tau_.push_back(static_cast<float>(static_cast<double>(q.time_s) - t_mid));
-  }
+  });
   late_pose_ = result_.odometry.T_world_lidar;
   late_stamp_ns_ = result_.odometry.stamp_ns;
   late_degenerate_ = result_.odometry.degenerate;
@@ -172,15 +163,7 @@ GroundSample LidarFrontend::late_sample(const Isometry3& T_next, std::int64_t st
   late_pts_.resize(late_raw_.size());
   for (std::size_t i = 0; i < late_raw_.size(); ++i) late_pts_[i] = lidar::deskew_point(late_raw_[i], late_tau_[i], vf, wf);
   const lidar::GroundPlane& pl = late_plane_.fit(late_pts_.data(), late_labels_.data(), late_pts_.size());
-  GroundSample s;
-  s.stamp_ns = late_stamp_ns_;
-  s.R_world_sensor = late_pose_.linear();
-  s.p_world_sensor = late_pose_.translation();
-  s.has_ground = pl.valid;
-  s.normal = pl.normal;
-  s.offset = pl.d;
-  s.degenerate = late_degenerate_;
-  return s;
+  return ground_sample(late_stamp_ns_, late_pose_, pl, late_degenerate_);
 }
 
 }  // namespace galibr::gpinit
