@@ -1,12 +1,18 @@
 // `galibr`: the command line of Galibr onboard. Subcommands live in cmd_*.cpp (see command.hpp).
 #include "tools/galibr/command.hpp"
 
+#include <opencv2/core/utility.hpp>
+
 #include <algorithm>
 #include <exception>
 #include <iostream>
 #include <map>
 
 int main(int argc, char** argv) {
+  // One thread, as galibrd's calibration thread runs the same pipeline: OpenCV's worker pool would
+  // otherwise split the image pyramids and LK tracking over every core (same results, but figures
+  // quoted "on one core" would not be, and the offline run would not match the daemon's timing).
+  cv::setNumThreads(0);
   CLI::App app{"galibr: targetless LiDAR-camera extrinsic calibration via ground-plane initialisation"};
   app.require_subcommand(1);
   auto commands = galibr::tools::registered_commands();
