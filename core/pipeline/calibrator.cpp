@@ -4,6 +4,7 @@
 #include "core/gpinit/ground_window.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
 #include "core/gpinit/motion_direction.hpp"
+#include "core/refine/ground_agreement.hpp"
 #include "core/refine/time_offset_confound.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 
@@ -567,9 +569,35 @@ struct Calibrator::Impl {
     refine::apply_to_result(r, result);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;
+    if (result.status == CalibrationStatus::kConverged) check_ground_agreement();
     // With the time offset estimated, its confound with the translation is inside the refined
     // sigma (the marginal over dt); otherwise the translation sigma gets the fixed bound.
     if (result.status == CalibrationStatus::kConverged && !r.time_offset_estimated) check_time_offset_confound();
+  }
+
+  // A converged refinement must agree with GP-init on what the ground measures: the camera's height
+  // above it and its tilt against the normal (refine/ground_agreement.hpp). Otherwise the edges and
+  // the ground disagree, and the reported extrinsic stays GP-init's.
+  void check_ground_agreement() {
+    const Vec3 n_lidar = gp.T_ground_lidar.linear().row(2).transpose();  // ground z axis in the LiDAR frame
+    const refine::GroundAgreement g = refine::ground_agreement(result.T_camera_lidar_init, result.T_camera_lidar, n_lidar);
+    result.quality["refine_ground_height_disagreement_m"] = g.height_m;
+    result.quality["refine_ground_tilt_disagreement_deg"] = geometry::rad2deg(g.tilt_rad);
+    const auto& gates = cfg.refine.gates;
+    if (std::abs(g.height_m) <= gates.max_ground_height_disagreement_m && g.tilt_rad <= gates.max_ground_tilt_disagreement_rad)
+      return;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "edge refinement not converged: the edges and the ground disagree: the refined camera is %.1f cm "
+                  "%s and tilted %.2f deg against the ground compared with GP-init (bounds %.1f cm, %.2f deg)",
+                  100 * std::abs(g.height_m), g.height_m >= 0 ? "higher" : "lower", geometry::rad2deg(g.tilt_rad),
+                  100 * gates.max_ground_height_disagreement_m, geometry::rad2deg(gates.max_ground_tilt_disagreement_rad));
+    result.status = CalibrationStatus::kNotConverged;
+    result.reason_code = ReasonCode::kSubsetDisagreement;
+    result.reason = buf;
+    result.T_camera_lidar = result.T_camera_lidar_init;  // as for any unconfirmed refinement
+    result.sigma = gp.sigma;
+    result.translation_source = gp.translation_source;
   }
 
   // The interval [a, b] of odometry around t for a motion estimate: +-50 ms, clipped to the LiDAR's

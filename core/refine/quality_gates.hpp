@@ -22,6 +22,14 @@ struct QualityGateConfig {
   double max_subset_translation_m = 0.03;  // two disjoint keyframe halves must agree within these
   double max_subset_rotation_rad = 0.3 * 3.14159265358979323846 / 180.0;
   bool require_subset_check = true;   // not converged when the halves cannot be compared
+  // The refined extrinsic against GP-init on the three degrees of freedom the ground gives
+  // (ground_agreement.hpp): camera height above the ground and tilt against its normal. GP-init's
+  // height is within 4 cm of the truth on every simulated car / rover run and 0.9 cm on KITTI, its
+  // tilt within 0.21 deg: a correct refinement disagrees with it by about that, a larger disagreement
+  // means one of the two is wrong. (3 cm can turn a correct refinement after a 3-4 cm GP-init
+  // height into not_converged: the safe side.)
+  double max_ground_height_disagreement_m = 0.03;
+  double max_ground_tilt_disagreement_rad = 0.5 * 3.14159265358979323846 / 180.0;
 };
 
 // The figures the gates look at (filled by the refiner).
