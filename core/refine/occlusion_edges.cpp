@@ -177,6 +177,8 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   // Within each silhouette cell keep the foreground point nearest the background side (the cell's
   // nearest point may lie anywhere in it; the outermost one is the silhouette).
   score_.assign(n, -std::numeric_limits<float>::infinity());
+  score2_.assign(n, -std::numeric_limits<float>::infinity());
+  const float distinct = static_cast<float>(c.gap_distinct_px);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3f& o = proj_[i];
     if (o.z() <= 0) continue;
@@ -187,8 +189,11 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     if (o.z() > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
     const float sc = normal_[k].x() * u + normal_[k].y() * v;
     if (sc > score_[k]) {
+      if (sc > score_[k] + distinct) score2_[k] = score_[k];
       score_[k] = sc;
       index_[k] = static_cast<int>(i);
+    } else if (sc < score_[k] - distinct && sc > score2_[k]) {
+      score2_[k] = sc;
     }
   }
 
@@ -255,6 +260,12 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
           q.x() += shift * nrm.x() * q.z() / fx;
           q.y() += shift * nrm.y() * q.z() / fy;
         }
+      } else if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
+        e.spacing_px = score_[k] - score2_[k];
+        const float shift = std::min(static_cast<float>(c.max_bias_correction_px),
+                                     static_cast<float>(c.gap_shift_fraction) * e.spacing_px);
+        q.x() += shift * nrm.x() * q.z() / fx;
+        q.y() += shift * nrm.y() * q.z() / fy;
       }
       e.p_lidar = R.transpose() * (q - t);
       e.pixel = Eigen::Vector2f(fx * q.x() / q.z() + cx, fy * q.y() / q.z() + cy);

@@ -41,6 +41,15 @@ struct OcclusionEdgeConfig {
   bool correct_sampling_bias = true;
   int max_bias_cell_px = 2;
   double max_bias_correction_px = 4.0;
+  // Sampling-gap shift for cells above `max_bias_cell_px` (0 = off): within each silhouette cell
+  // the gap along the normal between the outermost foreground sample and the next distinct one
+  // (more than `gap_distinct_px` further in) estimates the local sample spacing there (rings,
+  // columns and the accumulated scans interleaved between them), whatever the cell size; the edge
+  // point is moved outward by this fraction of it (capped by max_bias_correction_px). For samples
+  // with a random phase the outermost lies on average this far inside the true silhouette: half the
+  // gap for a regular lattice, the whole gap for uniformly scattered samples.
+  double gap_shift_fraction = 0.0;
+  double gap_distinct_px = 0.25;
 };
 
 struct OcclusionEdgePoint {
@@ -82,6 +91,7 @@ class OcclusionEdgeExtractor {
   std::vector<unsigned char> occupancy_;
   std::vector<float> depth_;      // per cell, +inf when empty
   std::vector<float> score_;      // outermost-point score per silhouette cell
+  std::vector<float> score2_;     // the next distinct score in the cell (sampling-gap shift)
   std::vector<int> index_;        // point index of the nearest point per cell, -1 when empty
   std::vector<unsigned char> edge_;
   std::vector<unsigned char> near_top_, near_bottom_;

@@ -179,6 +179,58 @@ TEST(OcclusionEdges, EdgesComeFromTheCameraViewNotTheLidarView) {
   EXPECT_GT(right_side, 30);
 }
 
+// Accumulated scans: the outermost sample of a silhouette lies inside the true edge by about the
+// local gap between the samples there. The sampling-gap shift moves it out by that gap. Measured
+// here: mean offset of the side silhouettes from the true box edge without and with the shift
+// (-1.04 -> -0.09 px; the simulator's true silhouettes, RefineSim.SilhouetteOffsetByCause, show the
+// same direction: README "Edge refinement", eighth session).
+TEST(OcclusionEdges, SamplingGapShiftMovesSparseSilhouettesOntoTheTrueEdge) {
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T = Isometry3::Identity();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::Vector3f> pts;
+  // Three accumulated scans of a spinning LiDAR, each a lattice of 2.2 px columns x 5.3 px rows in
+  // the image (the HDL-64 of the simulator's car presets) at its own random phase, on both surfaces
+  // (wall at 20 m, 2 x 2 m box face at 6 m).
+  const double half = 500.0 / 6.0;
+  for (int scan = 0; scan < 3; ++scan) {
+    const double pu = 2.2 * u(rng), pv = 5.3 * u(rng);
+    for (double pv_ = pv; pv_ < 480; pv_ += 5.3)
+      for (double pu_ = pu; pu_ < 640; pu_ += 2.2) {
+        const double x = (pu_ - K.cx) / K.fx, y = (pv_ - K.cy) / K.fy;
+        const bool box = std::abs(pu_ - K.cx) < half && std::abs(pv_ - K.cy) < half;
+        const float z = box ? 6.0f : 20.0f;
+        pts.emplace_back(static_cast<float>(z * x), static_cast<float>(z * y), z);
+      }
+  }
+  auto mean_side_offset = [&](double fraction, int* n) {
+    OcclusionEdgeConfig cfg;
+    cfg.gap_shift_fraction = fraction;
+    OcclusionEdgeExtractor ex(cfg);
+    std::vector<OcclusionEdgePoint> edges;
+    ex.extract(K, pts, T, edges);
+    EXPECT_GT(ex.last_cell_px(), cfg.max_bias_cell_px) << "the walk-based correction would apply instead";
+    double sum = 0;
+    *n = 0;
+    for (const auto& e : edges) {
+      const double du = std::abs(e.pixel.x() - K.cx), dv = std::abs(e.pixel.y() - K.cy);
+      if (e.depth > 7 || std::abs(e.normal.x()) < 0.9 || dv > half - 10) continue;  // left / right sides
+      sum += du - half;  // + = outside the true edge
+      ++*n;
+    }
+    return *n > 0 ? sum / *n : 0.0;
+  };
+  int n0 = 0, n1 = 0;
+  const double off0 = mean_side_offset(0.0, &n0), off1 = mean_side_offset(1.0, &n1);
+  std::printf("[gap shift] side offset from the true edge: %+.2f px without (n %d), %+.2f px with (n %d)\n", off0,
+              n0, off1, n1);
+  ASSERT_GT(n0, 20);
+  ASSERT_GT(n1, 20);
+  EXPECT_LT(off0, -0.8) << "the outermost sparse sample lies inside the edge";
+  EXPECT_LT(std::abs(off1), 0.5 * std::abs(off0));
+}
+
 TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T_true = truth_extrinsic();

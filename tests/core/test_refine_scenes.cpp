@@ -301,3 +301,116 @@ TEST(RefineSim, SilhouetteOffsetBySide) {
     }
   }
 }
+
+namespace {
+// Where each occlusion edge point at the TRUE extrinsic lies relative to (a) the TRUE silhouette,
+// found by casting camera rays through the simulated world along the point's image normal, and (b)
+// its ELSED segment. (a) is the LiDAR side (sampling, accumulation, motion); (a) - (b) is where the
+// image segment lies relative to the true silhouette (the image side). Both signed towards the
+// background (negative: inside the object).
+struct CauseStats {
+  double lidar = 0, image = 0, lidar2 = 0;
+  int n = 0;
+  void add(double l, double i) { lidar += l; image += i; lidar2 += l * l; ++n; }
+};
+void silhouette_offsets_by_cause(const sim::Scenario& sc, const std::vector<refine::RefineKeyframe>& kfs,
+                                 const char* preset, int seed) {
+  const CameraIntrinsics& K = sc.camera.intrinsics;
+  refine::RefineConfig cfg;
+  if (const char* g = std::getenv("GALIBR_REFINE_DIAG_GAP")) cfg.occlusion.gap_shift_fraction = std::atof(g);
+  refine::ElsedDetector elsed(cfg.elsed, K.width, K.height);
+  refine::OcclusionEdgeExtractor ex(cfg.occlusion);
+  std::vector<refine::OcclusionEdgePoint> edges;
+  // classes: side (top, bottom, left, right) x depth bin (<10, 10-20, >20 m)
+  CauseStats st[4][3];
+  int no_true_edge = 0, total = 0;
+  for (const auto& kf : kfs) {
+    const Isometry3 Twc = sc.sim_T_camera(kf.stamp_ns);
+    const Isometry3 T = sc.T_camera_lidar_at(kf.stamp_ns);
+    const auto segs = elsed.detect(kf.image);
+    const int cell = ex.choose_cell_size(K, kf.points, T);
+    ex.extract(K, kf.points, T, edges, &kf.ground, cell);
+    for (const auto& e : edges) {
+      if (!e.tangent_valid) continue;
+      ++total;
+      const Eigen::Vector2d p = e.pixel.cast<double>(), nb = e.normal.cast<double>();
+      const double z0 = e.depth, jump = 0.1 * z0 + 0.5;
+      auto foreground = [&](double s) {
+        const Eigen::Vector2d q = p + s * nb;
+        const Vec3 dc((q.x() - K.cx) / K.fx, (q.y() - K.cy) / K.fy, 1.0);
+        const Vec3 dw = Twc.linear() * dc.normalized();
+        const sim::Hit h = sc.world.raycast(Twc.translation(), dw, 0.05, 200.0);
+        if (!h.valid()) return false;
+        const double zc = (Twc.inverse() * h.point).z();
+        return zc < z0 + jump;
+      };
+      // the fg -> bg transition nearest the point along its normal, within +-8 px
+      double s_edge = 1e9;
+      bool prev = foreground(-8.0);
+      for (double s = -7.75; s <= 8.0; s += 0.25) {
+        const bool cur = foreground(s);
+        if (prev && !cur) {
+          double lo = s - 0.25, hi = s;
+          for (int it = 0; it < 6; ++it) {
+            const double m = 0.5 * (lo + hi);
+            (foreground(m) ? lo : hi) = m;
+          }
+          const double se = 0.5 * (lo + hi);
+          if (std::abs(se) < std::abs(s_edge)) s_edge = se;
+        }
+        prev = cur;
+      }
+      if (s_edge > 1e8) { ++no_true_edge; continue; }
+      const double lidar_off = -s_edge;  // the point's offset from the true silhouette
+      double best = 4.0, best_d = 0;
+      for (const auto& s : segs) {
+        if (s.length() < cfg.min_segment_length_px) continue;
+        const Eigen::Vector2d a(s.x0, s.y0), b(s.x1, s.y1);
+        const Eigen::Vector2d d = (b - a).normalized();
+        if (std::abs(d.dot(e.tangent.cast<double>())) < std::cos(0.35)) continue;
+        const double along = (p - a).dot(d);
+        if (along < -3 || along > (b - a).norm() + 3) continue;
+        Eigen::Vector2d n(-d.y(), d.x());
+        if (n.dot(nb) < 0) n = -n;
+        const double dist = (p - a).dot(n);
+        if (std::abs(dist) < best) { best = std::abs(dist); best_d = dist; }
+      }
+      if (best >= 4.0) continue;
+      const int side = nb.y() < -0.7 ? 0 : nb.y() > 0.7 ? 1 : nb.x() < -0.7 ? 2 : nb.x() > 0.7 ? 3 : -1;
+      if (side < 0) continue;
+      const int bin = z0 < 10 ? 0 : z0 < 20 ? 1 : 2;
+      st[side][bin].add(lidar_off, lidar_off - best_d);  // image segment's offset from the true edge
+    }
+  }
+  const char* names[4] = {"top", "bottom", "left", "right"};
+  const char* bins[3] = {"<10m", "10-20m", ">20m"};
+  std::printf("[cause %s %d] %d edge points, %d without a true silhouette within 8 px\n", preset, seed, total,
+              no_true_edge);
+  for (int s = 0; s < 4; ++s)
+    for (int b = 0; b < 3; ++b) {
+      const CauseStats& c = st[s][b];
+      if (c.n < 10) continue;
+      const double ml = c.lidar / c.n;
+      std::printf("[cause %s %d] %-6s %-6s n %5d  lidar-vs-true %+.2f px (rms %.2f)  segment-vs-true %+.2f px\n",
+                  preset, seed, names[s], bins[b], c.n, ml, std::sqrt(c.lidar2 / c.n), c.image / c.n);
+    }
+}
+}  // namespace
+
+// Diagnostic (issue 5, shared biases): separates the silhouette offset at the TRUE extrinsic into its
+// LiDAR part (edge point vs the true silhouette, by ray casting the simulated world) and its image
+// part (ELSED segment vs the true silhouette), per side and depth. GALIBR_REFINE_DIAG=1;
+// GALIBR_REFINE_DIAG_HALF_S sets the accumulation half window (default 0.3 s, the calibrator's).
+TEST(RefineSim, SilhouetteOffsetByCause) {
+  if (std::getenv("GALIBR_REFINE_DIAG") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_DIAG=1 to run";
+  const char* half = std::getenv("GALIBR_REFINE_DIAG_HALF_S");
+  const char* only = std::getenv("GALIBR_REFINE_DIAG_PRESET");
+  for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
+    if (only != nullptr && std::string(only) != preset) continue;
+    for (std::uint64_t seed : {1, 2}) {
+      const bool car = std::string(preset).rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, half ? std::atof(half) : 0.3);
+      silhouette_offsets_by_cause(*sk.scenario, sk.keyframes, preset, static_cast<int>(seed));
+    }
+  }
+}
