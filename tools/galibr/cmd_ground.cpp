@@ -34,6 +34,8 @@ struct GroundArgs {
   int max_scans = -1;
   double rate = 10.0;
   double line_span = lidar::OdometryConfig{}.plane_min_line_span;
+  int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
+  double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
   bool quiet = false;
 };
 
@@ -63,6 +65,8 @@ int run_ground(const GroundArgs& a) {
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   gpinit::LidarFrontendConfig fcfg;
   fcfg.odometry.plane_min_line_span = a.line_span;
+  fcfg.odometry.plane_neighbours = a.plane_neighbours;
+  fcfg.odometry.plane_max_error = a.plane_max_error;
   gpinit::LidarFrontend front(fcfg);
   drivers::Truth truth;
   if (!a.truth.empty()) {
@@ -175,6 +179,11 @@ static const bool registered = register_command({
       app.add_flag("--binary", a->binary, "binary little-endian PLY (default ascii)");
       app.add_option("--truth", a->truth, "truth.yaml (simulator) to print the accuracy against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
+      app.add_option("--plane-neighbours", a->plane_neighbours,
+                     "k nearest map points per plane (diagnostic: OdometryConfig::plane_neighbours)")
+          ->check(CLI::Range(3, 8));
+      app.add_option("--plane-max-error", a->plane_max_error,
+                     "m, every neighbour this close to its plane (diagnostic: OdometryConfig::plane_max_error)");
       app.add_option("--line-span", a->line_span,
                      "plane supports must span this fraction of the scan-line spacing (0 = off; "
                      "OdometryConfig::plane_min_line_span)");

@@ -26,6 +26,8 @@ struct OdometryArgs {
   int max_scans = -1;
   double voxel = 0;
   double line_span = lidar::OdometryConfig{}.plane_min_line_span;
+  int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
+  double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
   double rate = 10.0;
   bool quiet = false;
   bool no_deskew = false;
@@ -41,6 +43,8 @@ int run_odometry(const OdometryArgs& a) {
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
   cfg.plane_min_line_span = a.line_span;
+  cfg.plane_neighbours = a.plane_neighbours;
+  cfg.plane_max_error = a.plane_max_error;
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
@@ -102,6 +106,11 @@ static const bool registered = register_command({
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
+      app.add_option("--plane-neighbours", a->plane_neighbours,
+                     "k nearest map points per plane (diagnostic: OdometryConfig::plane_neighbours)")
+          ->check(CLI::Range(3, 8));
+      app.add_option("--plane-max-error", a->plane_max_error,
+                     "m, every neighbour this close to its plane (diagnostic: OdometryConfig::plane_max_error)");
       app.add_option("--line-span", a->line_span,
                      "plane supports must span this fraction of the scan-line spacing (0 = off, "
                      "OdometryConfig::plane_min_line_span)")
