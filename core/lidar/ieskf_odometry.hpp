@@ -43,15 +43,17 @@ struct OdometryConfig {
   int max_points_per_voxel = 10;         // map voxel cap
   std::size_t map_capacity = 100000;     // map voxels (LRU eviction beyond)
   // Association and residuals.
-  // k nearest map points for a plane, every one within plane_max_error of it. 8 and 0.05 m since
-  // session 8: with 5 and 0.1 m, a support on rough ground (sim quadruped_rough: the terrain is 6-7 cm
-  // RMS off its best plane within 2 m) spans ~0.3 m and passes with a bump in it; its plane is the
-  // bump's tangent, which moves with the sensor. The per-scan pose then oscillated at the gait
-  // period with a growing amplitude (per-step error RMS 8-17 cm and 1.5-2.4 deg on 6-7 cm steps,
-  // estimated path 2-3x the true one), with or without deskew. 8 / 0.05: 1-3 cm, 0.1-0.35 deg.
-  // Either alone did not remove it (README "LiDAR GP-init", session 8).
-  int plane_neighbours = 8;
-  double plane_max_error = 0.05;     // m
+  // k nearest map points for a plane, every one within plane_max_error of it. With 5 and 0.1 m, a
+  // support on rough ground (sim quadruped_rough: the terrain is 6-7 cm RMS off its best plane within
+  // 2 m) spans ~0.3 m and passes with a bump in it; its plane is the bump's tangent, which moves with
+  // the sensor. The per-scan pose then oscillates at the gait period with a growing amplitude (step
+  // error RMS 8-17 cm and 1.5-2.4 deg on 6-7 cm steps, with or without deskew). 8 and 0.05 m remove
+  // it (1-3 cm, 0.1-0.35 deg; rough drift 3.6-5.5 -> 0.08-0.92 %) but are opt-in: they flag 2-14 of 60
+  // car_rural scans degenerate (window holding 23-25 instead of 44-49 on two seeds) and move KITTI's
+  // forward run 7 cm sideways (LidarOdometryKitti.ForwardAndBackwardPlaybackAgree: 11.4 cm > 8 cm).
+  // README "LiDAR GP-init", session 8.
+  int plane_neighbours = 5;
+  double plane_max_error = 0.1;      // m
   // A plane's neighbours must span at least this fraction of the sensor's scan-line spacing in
   // elevation (seen from the sensor). Points of one scan line lie in its cone: on a crease (wall
   // corner, wall base) or a curved surface (trunk, rock, rough ground at grazing incidence) their PCA

@@ -153,10 +153,7 @@ TEST(LidarFrontend, WindowPlaneWithTheCentredTwistFollowsAGait) {
   ASSERT_GT(n_scan, 20);
   ASSERT_GT(n_window, 20);
   const double rms_scan = std::sqrt(e2_scan / n_scan), rms_window = std::sqrt(e2_window / n_window);
-  // Session 7: 0.33 -> 0.22 deg. Session 8's odometry (8-point plane supports within 0.05 m) follows the
-  // gait better, so the filter-twist plane improved more than the late one: 0.247 -> 0.202 deg (x0.82).
-  // Without the late refit the two are the same plane (x1.0).
-  EXPECT_LT(rms_window, 0.88 * rms_scan) << "per-scan plane " << rms_scan << " deg, window plane " << rms_window << " deg";
+  EXPECT_LT(rms_window, 0.8 * rms_scan) << "per-scan plane " << rms_scan << " deg, window plane " << rms_window << " deg";
 }
 
 }  // namespace
