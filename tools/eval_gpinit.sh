@@ -14,6 +14,7 @@ FRAMES=${3:-0}
 PRESETS=${PRESETS:-"quadruped_forest quadruped_rough car_rural car_urban"}
 GALIBR="$BUILD/bin/galibr"
 WORK=${WORK:-$(mktemp -d /tmp/eval_gpinit.XXXXXX)}   # WORK=DIR KEEP=1: keep the runs (KEEP_SIM=1: reuse sims)
+# CAL_ARGS="--motion-chord 0": extra `galibr calibrate` options (A/B on the same simulations)
 mkdir -p "$WORK"
 [ -n "${KEEP:-}" ] || trap 'rm -rf "$WORK"' EXIT
 ROWS="$WORK/rows.jsonl"
@@ -26,7 +27,7 @@ for p in $PRESETS; do
     if [ -z "${KEEP_SIM:-}" ] || [ ! -f "$d/truth.yaml" ]; then
       "$GALIBR" sim --preset "$p" --seed "$s" --out "$d" "${extra[@]}" > "$d.sim.log" 2>&1 || { echo "sim failed: $p $s" >&2; continue; }
     fi
-    "$GALIBR" calibrate "$d/kitti" --stage gp-init -o "$d/result.yaml" --vo "$d/vo.txt" --progress-every 0 2> "$d.cal.log" || true
+    "$GALIBR" calibrate "$d/kitti" --stage gp-init -o "$d/result.yaml" --vo "$d/vo.txt" --progress-every 0 ${CAL_ARGS:-} 2> "$d.cal.log" || true
     python3 - "$p" "$s" "$d" >> "$ROWS" <<'PY'
 import json, math, sys, yaml, os
 p, s, d = sys.argv[1], sys.argv[2], sys.argv[3]

@@ -183,22 +183,42 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   InitialExtrinsic out;
   const int n = static_cast<int>(kfs.size());
   out.plane_kept.assign(n, false);
-  // Motions between consecutive keyframes of one SfM segment.
+  // Motions over chords of one SfM segment: from every keyframe to the first later one at least
+  // motion_chord_s later (0: the next keyframe). Over a single 0.1 s step of a walking robot the
+  // LiDAR odometry's step direction is off by ~18 deg RMS (a gait-periodic error of +-3-5 cm per
+  // step; sim quadruped_forest, `galibr gpdiag` motion split), over >= 0.5 s chords by < 1 deg; the
+  // camera's is within 0.3 deg either way. Every step of a chord must have a usable LiDAR step. A
+  // chord of m steps shares each step with the m - 1 chords around it: its direction and lever-arm
+  // sigmas are inflated by sqrt(m), so that the chords carry about the information of independent
+  // steps (non-overlapping chords instead leave 4-5 rows in a 6 s window: measured, no init).
   struct Motion {
     RelativeMotion m;
     bool kept = true;
     double sigma_m = 0.01;
-    int k = 0;  // index of the interval's first keyframe
+    double overlap = 1;  // sqrt(keyframe steps in the chord): sigma inflation
+    int k = 0;           // index of the chord's first keyframe
   };
   std::vector<Motion> motions;
+  const auto chord_ns = static_cast<std::int64_t>(std::max(cfg.motion_chord_s, 0.0) * 1e9);
   for (int k = 0; k + 1 < n; ++k) {
-    if (kfs[k].segment != kfs[k + 1].segment || !kfs[k + 1].lidar_step_ok) continue;
+    int j = k + 1;
+    bool usable = kfs[j].segment == kfs[k].segment && kfs[j].lidar_step_ok;
+    while (usable && kfs[j].stamp_ns - kfs[k].stamp_ns < chord_ns && j + 1 < n && kfs[j + 1].segment == kfs[k].segment &&
+           kfs[j + 1].lidar_step_ok)
+      ++j;
+    // A chord cut short by the segment's end or by a degenerate step is not used, except that a run
+    // of usable steps shorter than the chord gives one chord over the whole run (from its first
+    // keyframe): stretches between degenerate scans keep their motion rows.
+    const bool run_start = k == 0 || kfs[k].segment != kfs[k - 1].segment || !kfs[k].lidar_step_ok;
+    const bool short_chord = kfs[j].stamp_ns - kfs[k].stamp_ns < chord_ns;
+    if (!usable || (short_chord && !run_start)) continue;
     Motion mo;
-    const Isometry3 dl = kfs[k].T_world_lidar.inverse() * kfs[k + 1].T_world_lidar;
-    const Isometry3 dc = kfs[k].T_world_camera.inverse() * kfs[k + 1].T_world_camera;
+    const Isometry3 dl = kfs[k].T_world_lidar.inverse() * kfs[j].T_world_lidar;
+    const Isometry3 dc = kfs[k].T_world_camera.inverse() * kfs[j].T_world_camera;
     mo.m = RelativeMotion{dl.linear(), dl.translation(), dc.linear(), dc.translation()};
     if (dl.translation().norm() < cfg.min_step_m || dc.translation().norm() < 1e-6) continue;
-    mo.sigma_m = cfg.step_sigma_m + cfg.step_sigma_rel * dl.translation().norm();
+    mo.overlap = short_chord ? 1.0 : std::sqrt(static_cast<double>(j - k));  // a whole run shares no step
+    mo.sigma_m = (cfg.step_sigma_m + cfg.step_sigma_rel * dl.translation().norm()) * mo.overlap;
     mo.k = k;
     motions.push_back(mo);
   }
@@ -265,7 +285,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       if (mo.kept) {
         RelativeMotion m = mo.m;
         m.p_c *= scale;
-        pairs.push_back(motion_direction_pair(m, t_l_c, sig_v));
+        pairs.push_back(motion_direction_pair(m, t_l_c, sig_v * mo.overlap));
       }
     std::vector<RelativeMotion> kept_m;
     for (const auto& mo : motions)
@@ -435,7 +455,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
         if (out.plane_kept[k]) ji.normals.push_back(DirectionPair{n_loc[k], kfs[k].n_c, sig_n});
       ji.axes = axes;
       for (const auto& mo : motions)
-        if (mo.kept) ji.motions.push_back(JointMotionRow{mo.m, sig_v, mo.sigma_m * std::sqrt(mscale)});
+        if (mo.kept) ji.motions.push_back(JointMotionRow{mo.m, sig_v * mo.overlap, mo.sigma_m * std::sqrt(mscale)});
       for (const auto& r : rows)
         if (r.ground) {
           JointGroundRow jg;

@@ -52,6 +52,11 @@ struct InitialExtrinsicConfig {
   double axis_sigma_rad_at_1rad = 0.002; // rotation-axis sigma x turn angle
   double min_turn_rad = 0.05;            // a motion counts as a turn above this
   double min_step_m = 0.05;              // shorter LiDAR steps give no direction
+  // Motion rows (directions, hand-eye, turn axes) over chords of at least this duration between
+  // keyframes of one segment (0: consecutive keyframes). 1 s: a walking robot's LiDAR odometry step
+  // error is gait-periodic (cm per 0.1 s step) and averages out over a chord of a few gait cycles;
+  // its residual is ~2 x amplitude / chord length for a gait period that does not divide the chord.
+  double motion_chord_s = 1.0;
   double consensus_rad = 0.14;           // first pass: camera normals this far off the median are out
   double reject_sigmas = 3.0;            // later passes: residual > max(k·sigma, floor) is out
   double reject_floor_rad = 0.01;

@@ -518,6 +518,13 @@ struct Calibrator::Impl {
     const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
     for (int i = 0; i < 3; ++i)
       if (gp.sigma[i] > gc.max_sigma_translation_m) bad += std::string(bad.empty() ? "" : ", ") + names[i];
+    std::string by_motion;
+    for (int i = 0; i < 3; ++i) {
+      const std::string& src = gp.translation_source[i];
+      const bool motion = src.find("motion") != std::string::npos || src.find("hand-eye") != std::string::npos;
+      if (motion && !gc.motion_translation_converges && gp.sigma[i] <= gc.max_sigma_translation_m)
+        by_motion += std::string(by_motion.empty() ? "" : ", ") + names[i];
+    }
     for (int i = 3; i < 6; ++i) {
       const double lim = i == 4 ? gc.max_sigma_yaw_rad : gc.max_sigma_roll_pitch_rad;
       (void)lim;
@@ -529,17 +536,21 @@ struct Calibrator::Impl {
       const double lim = about_normal ? gc.max_sigma_yaw_rad : gc.max_sigma_roll_pitch_rad;
       if (gp.sigma[i] > lim) bad += std::string(bad.empty() ? "" : ", ") + names[i];
     }
-    if (bad.empty()) {
+    if (bad.empty() && by_motion.empty()) {
       result.status = CalibrationStatus::kConverged;
       result.reason_code = ReasonCode::kNone;
       result.reason = gp.reason + "; all GP-init gates pass";
     } else {
       result.status = CalibrationStatus::kNotConverged;
       result.reason_code = ReasonCode::kHighUncertainty;
-      result.reason = gp.reason + "; sigma too large on " + bad +
-                      (gp.turns_used == 0 ? " (no turns: the horizontal lever arm is not observable from "
-                                            "ground and straight motion; refinement must find it)"
-                                          : "");
+      result.reason = gp.reason;
+      if (!bad.empty())
+        result.reason += "; sigma too large on " + bad +
+                         (gp.turns_used == 0 ? " (no turns: the horizontal lever arm is not observable from "
+                                               "ground and straight motion; refinement must find it)"
+                                             : "");
+      if (!by_motion.empty())
+        result.reason += "; lever arm on " + by_motion + " from the motion rows (LiDAR odometry), left to refinement";
     }
   }
 

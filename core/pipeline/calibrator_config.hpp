@@ -15,6 +15,11 @@ struct GpInitGateConfig {
   double max_sigma_roll_pitch_rad = 0.5 * 3.14159265358979323846 / 180.0;
   double max_sigma_yaw_rad = 1.0 * 3.14159265358979323846 / 180.0;
   double max_sigma_translation_m = 0.03;  // every axis; x/y without turns fail this honestly
+  // GP-init alone is not `converged` on a translation axis its motion rows observe (source
+  // "motion", "ground+motion", "hand-eye"): their lever arm carries the LiDAR odometry's systematic
+  // error, which no residual scatter shows (sim quadruped_forest, 1 s chords: lateral 5.9 / 9.6 cm
+  // at sigma 2.9 / 3.5 cm on seeds 2 / 4). Such an axis waits for refinement.
+  bool motion_translation_converges = false;
 };
 
 struct CalibratorPipelineConfig {

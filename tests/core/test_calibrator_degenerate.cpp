@@ -126,7 +126,11 @@ CalibrationResult drive_with_degenerate_stretch(const CalibratorConfig& c, doubl
 // 25 % short and the camera's ground height with it (next test). Its steps are left out of the scale
 // and of the motions, and the result says so.
 TEST(CalibratorSynthetic, DegenerateOdometryStretchIsNotUsedForTheScale) {
-  const CalibrationResult r = drive_with_degenerate_stretch(gp_only(), 1.2, 3.8);
+  // Consecutive-keyframe motions: with the default 1 s chords the two 1.2 s usable stretches leave
+  // 2 motion rows (measured: "too few keyframe motions", no init); this case is about the scale.
+  CalibratorConfig c = gp_only();
+  c.initial_extrinsic.motion_chord_s = 0;
+  const CalibrationResult r = drive_with_degenerate_stretch(c, 1.2, 3.8);
   ASSERT_TRUE(r.has_init) << r.reason;
   const auto e = geometry::extrinsic_error(r.T_camera_lidar_init, kStreetRig);
   EXPECT_LT(std::abs(e.translation.y()), 0.03) << e.translation.transpose();  // camera y = height axis

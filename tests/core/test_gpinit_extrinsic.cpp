@@ -24,7 +24,7 @@ using test::perturb;
 // too, so it excites the lever arm on its own).
 std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate, int n, std::mt19937& rng,
                                         double normal_noise_rad = 0.005, int wrong_planes = 0,
-                                        double wobble_deg = 1.0) {
+                                        double wobble_deg = 1.0, double step_scale = 1.0) {
   std::vector<GpKeyframe> out;
   const Isometry3 T_l_c = T_c_l.inverse();
   std::normal_distribution<double> pitch(0, deg2rad(wobble_deg) + 1e-12), hn(0, 0.01);
@@ -42,7 +42,7 @@ std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate,
     out.push_back(std::move(g));
     // Varying turn rate (left and right) and speed: constant-curvature motion would leave the yaw
     // and the lever arm coupled (the classic hand-eye degeneracy).
-    const double step = 0.4 + 0.2 * std::sin(0.7 * k);
+    const double step = step_scale * (0.4 + 0.2 * std::sin(0.7 * k));
     x += std::cos(yaw) * step;
     y += std::sin(yaw) * step;
     yaw += yaw_rate * std::sin(0.35 * k);
@@ -203,9 +203,37 @@ TEST(GpinitInitialExtrinsic, SensorBumpedMidRunIsSubsetDisagreement) {
   const InitialExtrinsic r = solve_initial_extrinsic(kfs);
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.reason_code, ReasonCode::kSubsetDisagreement) << r.reason;
-  // Either half alone is an init.
+  // Either half alone is an init. A half is 2 s: with the default 1 s chords its own split check
+  // has almost no chord inside each 1 s half (measured: 4.18 deg apart, no init), so consecutive
+  // keyframes here; a window must span several chords.
   const std::vector<GpKeyframe> first(kfs.begin(), kfs.begin() + kfs.size() / 2);
-  const InitialExtrinsic r1 = solve_initial_extrinsic(first);
+  InitialExtrinsicConfig per_step;
+  per_step.motion_chord_s = 0;
+  const InitialExtrinsic r1 = solve_initial_extrinsic(first, per_step);
   ASSERT_TRUE(r1.ok) << r1.reason;
   EXPECT_LT(rad2deg(geometry::extrinsic_error(r1.T_camera_lidar, T1).rpy.cwiseAbs().maxCoeff()), 0.5);
+}
+
+TEST(GpinitInitialExtrinsic, GaitPeriodicOdometryErrorAveragesOutOverChords) {
+  // A walking robot: 0.1 s keyframe steps of ~8 cm, and a LiDAR odometry whose pose carries a
+  // gait-periodic vertical error (+-3 cm at 1.4 Hz, zero mean: sim quadruped_forest shows +-3-5 cm
+  // per step, `galibr gpdiag` motion split). Over single steps the LiDAR and camera directions
+  // disagree by ~20 deg RMS (no init); over >= 1 s chords the error is ~2A / chord length.
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1, -7, 2), Vec3(0.2, 0.0, -0.15));
+  std::mt19937 rng(21);
+  auto kfs = synthetic_drive(T_c_l, deg2rad(3), 60, rng, 0.005, 0, 1.0, 0.2);
+  for (auto& g : kfs) {
+    const double t = 1e-9 * static_cast<double>(g.stamp_ns);
+    g.T_world_lidar.translation().z() += 0.03 * std::sin(2 * 3.14159265358979 * 1.4 * t);
+  }
+  InitialExtrinsicConfig per_step;
+  per_step.motion_chord_s = 0;
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, per_step);
+  EXPECT_FALSE(r0.ok);
+  EXPECT_EQ(r0.reason_code, ReasonCode::kSubsetDisagreement) << r0.reason;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 1.0);
+  EXPECT_LT(r.quality.at("gpinit_motion_rms_deg"), 5.0);
 }

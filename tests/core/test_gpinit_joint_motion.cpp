@@ -60,7 +60,11 @@ TEST(GpinitJointMotion, CurveAfterStraightSeparatesYawAndForwardLeverArm) {
   const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1, -2, 2), kLeverArm);
   std::mt19937 rng(21);
   const auto kfs = drive(T_c_l, 45, straight_then_curve, rng);
-  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  // Consecutive-keyframe motions: this case is about steps none of which is a turn (a 1 s chord
+  // of 10 steps turns 13 deg and gives turn axes).
+  InitialExtrinsicConfig per_step;
+  per_step.motion_chord_s = 0;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs, per_step);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.turns_used, 0);  // no single step is a turn: only the joint solve sees the lever arm
   const auto e = geometry::extrinsic_error_lidar_axes(r.T_camera_lidar, T_c_l);

@@ -65,7 +65,7 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
 int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
         int max_frames, int progress_every, const std::string& vo, bool online, bool halves_from_solution,
         bool basin_search, int refine_keyframes, bool estimate_time_offset, double time_offset_sigma,
-        double refine_accumulate, bool no_top_edges) {
+        double refine_accumulate, bool no_top_edges, double motion_chord) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
@@ -76,6 +76,7 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
   if (time_offset_sigma > 0) cfg.refine.time_offset_sigma_s = time_offset_sigma;
   if (refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = refine_accumulate;
   cfg.refine.use_top_silhouettes = !no_top_edges;
+  if (motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = motion_chord;
   if (refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
@@ -173,6 +174,7 @@ const bool registered = galibr::tools::register_command(
        auto dt_sigma = std::make_shared<double>(0.0);
        auto accumulate = std::make_shared<double>(0.0);
        auto no_top = std::make_shared<bool>(false);
+       auto chord = std::make_shared<double>(-1.0);
        app.add_option("dataset", *dataset, "Sequence folder")->required();
        app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
        app.add_option("-o,--output", *out, "Result YAML");
@@ -201,9 +203,12 @@ const bool registered = galibr::tools::register_command(
                       "(pipeline.refine_accumulate_s; 0 = default)");
        app.add_flag("--refine-no-top-edges", *no_top,
                     "Refinement diagnostic: do not use object-top silhouettes (RefineConfig::use_top_silhouettes)");
+       app.add_option("--motion-chord", *chord,
+                      "GP-init: motion rows over keyframe chords of at least this duration (s) "
+                      "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
        return [=] {
          return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves, *basin_search,
-                    *refine_kfs, *estimate_dt, *dt_sigma, *accumulate, *no_top);
+                    *refine_kfs, *estimate_dt, *dt_sigma, *accumulate, *no_top, *chord);
        };
      }});
 

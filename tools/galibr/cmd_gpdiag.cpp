@@ -9,7 +9,10 @@
 //     the LiDAR plane's height d_l against the true LiDAR height, and the LiDAR ground points'
 //     height above the terrain (placed with the true LiDAR pose).
 // One line per keyframe, then the window summary. A diagnostic; no figure here is a calibration.
+#include "core/geometry/se3.hpp"
+#include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
+#include "core/gpinit/wahba.hpp"
 #include "core/pipeline/calibrator.hpp"
 #include "core/sim/presets.hpp"
 #include "core/sim/scenario.hpp"
@@ -154,11 +157,102 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
               100 * mean(acc[5]), 100 * mean(acc[6]), 100 * mean(acc[7]));
 }
 
+// Motion split: per chord between keyframes of one SfM segment (consecutive keyframes, then chords
+// of at least `chord_s` seconds), the LiDAR odometry step and the camera's metric SfM step against
+// the simulator's true steps of both sensors over the same instants (the keyframe stamps):
+//   lid   = angle of the estimated LiDAR step direction to the true one (LiDAR frame)
+//   lint  = the same for the TRUE LiDAR poses at the sweep middles, interpolated at the keyframe
+//           stamps as the calibrator does (the interpolation's part of lid)
+//   cam   = angle of the camera SfM step direction to the true camera step (camera frame)
+//   pair  = the GP-init motion-direction residual of the estimated steps under the TRUE extrinsic
+//           (rotation and lever arm): what the 5 deg gate would see with a perfect solve
+//   pair0 = the same with the lever arm left at zero (the prior when nothing observes it)
+//   solv  = the same residual under the solved extrinsic (the gate's figure, also when it refused)
+//   dz    = vertical (LiDAR z) error of the estimated LiDAR step, cm
+void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpinit::GpKeyframe>& kfs,
+                  const galibr::gpinit::InitialExtrinsic& gp, double chord_s, bool per_step) {
+  using galibr::Isometry3;
+  using galibr::Vec3;
+  namespace gi = galibr::gpinit;
+  const std::int64_t off = sc.scan_stamps_ns.front();
+  const double s = gp.scale_correction;
+  const Isometry3 Tt = sc.T_camera_lidar;
+  const Vec3 t_true = Tt.inverse().translation();
+  const Isometry3 Te = gp.T_camera_lidar;  // solved even when the gates refused it
+  const Vec3 t_est = Te.inverse().translation();
+  // The calibrator's LiDAR samples sit at the sweep middles (image stamps in the simulator's layout).
+  const auto& mids = sc.image_stamps_ns;
+  auto interp_true = [&](std::int64_t t) {
+    auto it = std::lower_bound(mids.begin(), mids.end(), t);
+    if (it == mids.begin() || it == mids.end()) return sc.sim_T_lidar(t);
+    const std::int64_t b = *it, a = *(it - 1);
+    const double u = static_cast<double>(t - a) / static_cast<double>(b - a);
+    const Isometry3 A = sc.sim_T_lidar(a), B = sc.sim_T_lidar(b);
+    Isometry3 T = Isometry3::Identity();
+    T.linear() = Eigen::Quaterniond(A.linear()).slerp(u, Eigen::Quaterniond(B.linear())).toRotationMatrix();
+    T.translation() = (1 - u) * A.translation() + u * B.translation();
+    return T;
+  };
+  auto ang = [](const Vec3& a, const Vec3& b) { return galibr::geometry::rad2deg(std::atan2(a.cross(b).norm(), a.dot(b))); };
+  std::vector<double> a_lid, a_lint, a_cam, a_pair, a_pair0, a_solv, a_len;
+  if (per_step)
+    std::printf("motion split, chords >= %.2f s (deg; dz cm):\n%3s %3s %5s %6s %6s %6s %6s %6s %6s %6s %6s\n", chord_s,
+                "k0", "k1", "dt_s", "len_m", "lid", "lint", "cam", "pair", "pair0", "solv", "dz");
+  const std::size_t n = kfs.size();
+  for (std::size_t k0 = 0; k0 + 1 < n; ++k0) {
+    std::size_t k1 = k0 + 1;
+    if (chord_s > 0)
+      while (k1 + 1 < n && kfs[k1].segment == kfs[k0].segment &&
+             1e-9 * static_cast<double>(kfs[k1].stamp_ns - kfs[k0].stamp_ns) < chord_s)
+        ++k1;
+    if (kfs[k1].segment != kfs[k0].segment) continue;
+    if (chord_s > 0 && 1e-9 * static_cast<double>(kfs[k1].stamp_ns - kfs[k0].stamp_ns) < chord_s) continue;
+    bool ok = true;
+    for (std::size_t j = k0 + 1; j <= k1; ++j) ok = ok && kfs[j].lidar_step_ok;
+    if (!ok) continue;
+    const std::int64_t t0 = kfs[k0].stamp_ns + off, t1 = kfs[k1].stamp_ns + off;
+    const Isometry3 dl = kfs[k0].T_world_lidar.inverse() * kfs[k1].T_world_lidar;
+    Isometry3 dc = kfs[k0].T_world_camera.inverse() * kfs[k1].T_world_camera;
+    dc.translation() *= s;
+    const Isometry3 dl_t = sc.sim_T_lidar(t0).inverse() * sc.sim_T_lidar(t1);
+    const Isometry3 dc_t = sc.sim_T_camera(t0).inverse() * sc.sim_T_camera(t1);
+    const Isometry3 dl_i = interp_true(t0).inverse() * interp_true(t1);
+    if (dl_t.translation().norm() < 0.05) continue;
+    const gi::RelativeMotion m{dl.linear(), dl.translation(), dc.linear(), dc.translation()};
+    const double lid = ang(dl.translation(), dl_t.translation()), lint = ang(dl_i.translation(), dl_t.translation());
+    const double cam = ang(dc.translation(), dc_t.translation());
+    const double pair = galibr::geometry::rad2deg(gi::residual_angle(Tt.linear(), gi::motion_direction_pair(m, t_true, 1)));
+    const double pair0 = galibr::geometry::rad2deg(gi::residual_angle(Tt.linear(), gi::motion_direction_pair(m, Vec3::Zero(), 1)));
+    const double solv = galibr::geometry::rad2deg(gi::residual_angle(Te.linear(), gi::motion_direction_pair(m, t_est, 1)));
+    const double dz = 100 * (dl.translation() - dl_t.translation()).z();
+    a_lid.push_back(lid);
+    a_lint.push_back(lint);
+    a_cam.push_back(cam);
+    a_pair.push_back(pair);
+    a_pair0.push_back(pair0);
+    a_solv.push_back(solv);
+    a_len.push_back(dl_t.translation().norm());
+    if (per_step)
+      std::printf("%3zu %3zu %5.2f %6.3f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f\n", k0, k1, 1e-9 * (t1 - t0),
+                  dl_t.translation().norm(), lid, lint, cam, pair, pair0, solv, dz);
+  }
+  auto rms = [](const std::vector<double>& v) {
+    double q = 0;
+    for (double x : v) q += x * x;
+    return v.empty() ? NAN : std::sqrt(q / v.size());
+  };
+  std::printf("motion split, chords >= %.2f s: %zu chords, median length %.3f m; RMS deg: lid %.2f (lint %.2f) cam %.2f "
+              "pair %.2f pair0 %.2f solv %.2f\n",
+              chord_s, a_len.size(), median(a_len), rms(a_lid), rms(a_lint), rms(a_cam), rms(a_pair), rms(a_pair0),
+              rms(a_solv));
+}
+
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
-        double corridor) {
+        double corridor, double motion_chord) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = "gp-init";
+  if (motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = motion_chord;
   cfg.ground_corridor.enabled = corridor > 0;
   if (corridor > 0) cfg.ground_corridor.half_width_m = corridor;
   galibr::Calibrator cal(cfg, seq->intrinsics());
@@ -236,6 +330,8 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
               "est. point above terrain %.2f cm, LiDAR ground above terrain %.2f cm\n",
               mean(all_dc), mean(all_dl), mean(all_hit), mean(all_derr), mean(all_estz), mean(all_lgz));
   patch_split(*sc, kfs, gp, res);
+  motion_split(*sc, kfs, gp, 0.0, true);
+  for (const double c : {0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0}) motion_split(*sc, kfs, gp, c, false);
   if (res.has_init) {
     const galibr::Isometry3 E = res.T_camera_lidar_init * sc->T_camera_lidar.inverse();
     std::printf("GP-init error (camera axes) x %.2f y %.2f z %.2f cm\n", 100 * E.translation().x(),
@@ -253,13 +349,15 @@ const bool registered = galibr::tools::register_command(
        auto seed = std::make_shared<int>(1);
        auto frames = std::make_shared<int>(0);
        auto corridor = std::make_shared<double>(0.0);
+       auto chord = std::make_shared<double>(-1.0);
        app.add_option("dataset", *dataset, "The simulation's kitti folder")->required();
        app.add_option("--preset", *preset, "Simulator preset it was made with")->required();
        app.add_option("--seed", *seed, "Simulator seed it was made with")->required();
        app.add_option("--frames", *frames, "Scans it was made with (0 = preset default)");
        app.add_option("--points", *points, "Write every camera ground inlier with its truth to this file");
        app.add_option("--corridor", *corridor, "Ground corridor half-width (m); 0 = off (the calibrator's default)")->capture_default_str();
-       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor); };
+       app.add_option("--motion-chord", *chord, "GP-init motion chord (s); < 0 = the calibrator's default");
+       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *chord); };
      }});
 
 }  // namespace
