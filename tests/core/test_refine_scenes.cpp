@@ -226,6 +226,30 @@ TEST(RefineSim, PresetsTable) {
 }
 
 namespace {
+// Signed distance (px) of edge point e (pixel p, normal nb towards the background) from the nearest
+// ELSED segment within 4 px that runs along its tangent (within 0.35 rad) and spans it (3 px margin),
+// positive towards the background. False when there is none.
+bool segment_offset(const refine::OcclusionEdgePoint& e, const Eigen::Vector2d& p, const Eigen::Vector2d& nb,
+                    const std::vector<refine::LineSegment>& segs, double min_length_px, double* offset) {
+  double best = 4.0;
+  for (const auto& s : segs) {
+    if (s.length() < min_length_px) continue;
+    const Eigen::Vector2d a(s.x0, s.y0), b(s.x1, s.y1);
+    const Eigen::Vector2d d = (b - a).normalized();
+    if (std::abs(d.dot(e.tangent.cast<double>())) < std::cos(0.35)) continue;
+    const double along = (p - a).dot(d);
+    if (along < -3 || along > (b - a).norm() + 3) continue;
+    Eigen::Vector2d n(-d.y(), d.x());
+    if (n.dot(nb) < 0) n = -n;
+    const double dist = (p - a).dot(n);
+    if (std::abs(dist) < best) {
+      best = std::abs(dist);
+      *offset = dist;
+    }
+  }
+  return best < 4.0;
+}
+
 // Signed offset (px) of occlusion edge points at the TRUE extrinsic from the ELSED segment they
 // lie on, measured towards the background (negative: inside the object), by silhouette side.
 struct SideOffsets {
@@ -246,23 +270,8 @@ SideOffsets side_offsets(const CameraIntrinsics& K, const std::vector<refine::Re
     for (const auto& e : edges) {
       if (!e.tangent_valid) continue;
       const Eigen::Vector2d p = e.pixel.cast<double>(), nb = e.normal.cast<double>();
-      double best = 4.0, best_d = 0;
-      for (const auto& s : segs) {
-        if (s.length() < cfg.min_segment_length_px) continue;
-        const Eigen::Vector2d a(s.x0, s.y0), b(s.x1, s.y1);
-        const Eigen::Vector2d d = (b - a).normalized();
-        if (std::abs(d.dot(e.tangent.cast<double>())) < std::cos(0.35)) continue;
-        const double along = (p - a).dot(d);
-        if (along < -3 || along > (b - a).norm() + 3) continue;
-        Eigen::Vector2d n(-d.y(), d.x());
-        if (n.dot(nb) < 0) n = -n;
-        const double dist = (p - a).dot(n);
-        if (std::abs(dist) < best) {
-          best = std::abs(dist);
-          best_d = dist;
-        }
-      }
-      if (best >= 4.0) continue;
+      double best_d = 0;
+      if (!segment_offset(e, p, nb, segs, cfg.min_segment_length_px, &best_d)) continue;
       const int side = nb.y() < -0.7 ? 0 : nb.y() > 0.7 ? 1 : std::abs(nb.x()) > 0.7 ? 2 : -1;
       if (side < 0) continue;
       o.sum[side] += best_d;
@@ -362,20 +371,8 @@ void silhouette_offsets_by_cause(const sim::Scenario& sc, const std::vector<refi
       }
       if (s_edge > 1e8) { ++no_true_edge; continue; }
       const double lidar_off = -s_edge;  // the point's offset from the true silhouette
-      double best = 4.0, best_d = 0;
-      for (const auto& s : segs) {
-        if (s.length() < cfg.min_segment_length_px) continue;
-        const Eigen::Vector2d a(s.x0, s.y0), b(s.x1, s.y1);
-        const Eigen::Vector2d d = (b - a).normalized();
-        if (std::abs(d.dot(e.tangent.cast<double>())) < std::cos(0.35)) continue;
-        const double along = (p - a).dot(d);
-        if (along < -3 || along > (b - a).norm() + 3) continue;
-        Eigen::Vector2d n(-d.y(), d.x());
-        if (n.dot(nb) < 0) n = -n;
-        const double dist = (p - a).dot(n);
-        if (std::abs(dist) < best) { best = std::abs(dist); best_d = dist; }
-      }
-      if (best >= 4.0) continue;
+      double best_d = 0;
+      if (!segment_offset(e, p, nb, segs, cfg.min_segment_length_px, &best_d)) continue;
       const int side = nb.y() < -0.7 ? 0 : nb.y() > 0.7 ? 1 : nb.x() < -0.7 ? 2 : nb.x() > 0.7 ? 3 : -1;
       if (side < 0) continue;
       const int bin = z0 < 10 ? 0 : z0 < 20 ? 1 : 2;
