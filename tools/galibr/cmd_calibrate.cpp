@@ -62,23 +62,47 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
   if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write overlay " + path);
 }
 
-int run(const std::string& dataset, const std::string& stage, const std::string& out, const std::string& overlay,
-        int max_frames, int progress_every, const std::string& vo, bool online, bool halves_from_solution,
-        bool basin_search, int refine_keyframes, bool estimate_time_offset, double time_offset_sigma,
-        double refine_accumulate, bool no_top_edges, double gap_shift, double motion_chord) {
+// Everything the command line sets; tuning values at 0 / negative / false leave the config default.
+struct CalibrateOptions {
+  std::string dataset;
+  std::string stage = "refine";
+  std::string out = "result.yaml";
+  std::string overlay;
+  int max_frames = 0;
+  int progress_every = 50;
+  std::string vo;
+  bool online = false;
+  bool halves_from_solution = false;
+  bool basin_search = false;
+  int refine_keyframes = 0;
+  bool estimate_time_offset = false;
+  double time_offset_sigma = 0;
+  double refine_accumulate = 0;
+  bool no_top_edges = false;
+  double gap_shift = -1;
+  double motion_chord = -1;
+};
+
+int run(const CalibrateOptions& o) {
+  const std::string& dataset = o.dataset;
+  const std::string& stage = o.stage;
+  const std::string& out = o.out;
+  const std::string& overlay = o.overlay;
+  const std::string& vo = o.vo;
+  const int max_frames = o.max_frames, progress_every = o.progress_every;
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = stage == "gp-init" ? "gp-init" : "refine";
-  cfg.pipeline.conclude_online = online;
-  cfg.refine.subset_start_from_solution = halves_from_solution;
-  cfg.refine.basin_search = basin_search;
-  cfg.refine.estimate_time_offset = estimate_time_offset;
-  if (time_offset_sigma > 0) cfg.refine.time_offset_sigma_s = time_offset_sigma;
-  if (refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = refine_accumulate;
-  cfg.refine.use_top_silhouettes = !no_top_edges;
-  if (gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = gap_shift;
-  if (motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = motion_chord;
-  if (refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = refine_keyframes;
+  cfg.pipeline.conclude_online = o.online;
+  cfg.refine.subset_start_from_solution = o.halves_from_solution;
+  cfg.refine.basin_search = o.basin_search;
+  cfg.refine.estimate_time_offset = o.estimate_time_offset;
+  if (o.time_offset_sigma > 0) cfg.refine.time_offset_sigma_s = o.time_offset_sigma;
+  if (o.refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = o.refine_accumulate;
+  cfg.refine.use_top_silhouettes = !o.no_top_edges;
+  if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
+  if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
+  if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
   std::size_t nf = seq->info().frame_count;
@@ -116,7 +140,7 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
     cal.step();
     t_step += seconds(Clock::now() - t0);
     c_step += cpu() - c0;
-    if (online && galibr::is_concluded(cal.state())) {
+    if (o.online && galibr::is_concluded(cal.state())) {
       std::fprintf(stderr, "calibrate: concluded online after %zu scans, %zu frames\n", si, fi);
       break;
     }
@@ -160,61 +184,42 @@ int run(const std::string& dataset, const std::string& stage, const std::string&
 
 const bool registered = galibr::tools::register_command(
     {"calibrate", "Calibrate a recorded sequence (KITTI odometry/raw, onboard recording)", [](CLI::App& app) {
-       auto dataset = std::make_shared<std::string>();
-       auto stage = std::make_shared<std::string>("refine");
-       auto out = std::make_shared<std::string>("result.yaml");
-       auto overlay = std::make_shared<std::string>();
-       auto max_frames = std::make_shared<int>(0);
-       auto every = std::make_shared<int>(50);
-       auto vo = std::make_shared<std::string>();
-       auto online = std::make_shared<bool>(false);
-       auto halves = std::make_shared<bool>(false);
-       auto basin_search = std::make_shared<bool>(false);
-       auto refine_kfs = std::make_shared<int>(0);
-       auto estimate_dt = std::make_shared<bool>(false);
-       auto dt_sigma = std::make_shared<double>(0.0);
-       auto accumulate = std::make_shared<double>(0.0);
-       auto no_top = std::make_shared<bool>(false);
-       auto gap_shift = std::make_shared<double>(-1.0);
-       auto chord = std::make_shared<double>(-1.0);
-       app.add_option("dataset", *dataset, "Sequence folder")->required();
-       app.add_option("--stage", *stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
-       app.add_option("-o,--output", *out, "Result YAML");
-       app.add_option("--overlay", *overlay, "Write a PNG with the LiDAR projected by the result");
-       app.add_option("--max-frames", *max_frames, "Use at most this many camera frames (0 = all)");
-       app.add_option("--progress-every", *every, "Progress line every N inputs (0 = off)");
-       app.add_option("--vo", *vo, "Also write the metric camera keyframe trajectory (KITTI pose format)");
-       app.add_flag("--online", *online,
+       auto o = std::make_shared<CalibrateOptions>();
+       app.add_option("dataset", o->dataset, "Sequence folder")->required();
+       app.add_option("--stage", o->stage, "Last stage to run")->check(CLI::IsMember({"gp-init", "refine"}));
+       app.add_option("-o,--output", o->out, "Result YAML");
+       app.add_option("--overlay", o->overlay, "Write a PNG with the LiDAR projected by the result");
+       app.add_option("--max-frames", o->max_frames, "Use at most this many camera frames (0 = all)");
+       app.add_option("--progress-every", o->progress_every, "Progress line every N inputs (0 = off)");
+       app.add_option("--vo", o->vo, "Also write the metric camera keyframe trajectory (KITTI pose format)");
+       app.add_flag("--online", o->online,
                     "Conclude as galibrd does: as soon as GP-init holds and enough refinement keyframes are held");
-       app.add_flag("--halves-from-solution", *halves,
+       app.add_flag("--halves-from-solution", o->halves_from_solution,
                     "Refinement stability check: start the two keyframe halves around the full solution "
                     "(displaced +-4 cm / 0.2 deg), not around GP-init");
-       app.add_flag("--basin-search", *basin_search,
+       app.add_flag("--basin-search", o->basin_search,
                     "Refinement: search GP-init's weak translation axes before the fine levels "
                     "(RefineConfig::basin_search, off by default: see edge_refiner.hpp)");
-       app.add_option("--refine-keyframes", *refine_kfs,
+       app.add_option("--refine-keyframes", o->refine_keyframes,
                       "Refinement keyframe budget (pipeline.max_refine_keyframes; 0 = default)");
-       app.add_flag("--estimate-time-offset", *estimate_dt,
+       app.add_flag("--estimate-time-offset", o->estimate_time_offset,
                     "Refinement: estimate the LiDAR-camera time offset as a 7th parameter "
                     "(RefineConfig::estimate_time_offset, off by default: see edge_refiner.hpp)");
-       app.add_option("--time-offset-sigma", *dt_sigma,
+       app.add_option("--time-offset-sigma", o->time_offset_sigma,
                       "Refinement: prior sigma (s) of the LiDAR-camera time offset (refine.time_offset_sigma_s; "
                       "0 = default)");
-       app.add_option("--refine-accumulate", *accumulate,
+       app.add_option("--refine-accumulate", o->refine_accumulate,
                       "Refinement keyframes: accumulate non-ground scans within +- this (s) of each image "
                       "(pipeline.refine_accumulate_s; 0 = default)");
-       app.add_flag("--refine-no-top-edges", *no_top,
+       app.add_flag("--refine-no-top-edges", o->no_top_edges,
                     "Refinement diagnostic: do not use object-top silhouettes (RefineConfig::use_top_silhouettes)");
-       app.add_option("--refine-gap-shift", *gap_shift,
+       app.add_option("--refine-gap-shift", o->gap_shift,
                       "Refinement: move each occlusion edge point outward by this fraction of the local sampling "
                       "gap (OcclusionEdgeConfig::gap_shift_fraction; negative = default)");
-       app.add_option("--motion-chord", *chord,
+       app.add_option("--motion-chord", o->motion_chord,
                       "GP-init: motion rows over keyframe chords of at least this duration (s) "
                       "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
-       return [=] {
-         return run(*dataset, *stage, *out, *overlay, *max_frames, *every, *vo, *online, *halves, *basin_search,
-                    *refine_kfs, *estimate_dt, *dt_sigma, *accumulate, *no_top, *gap_shift, *chord);
-       };
+       return [o] { return run(*o); };
      }});
 
 }  // namespace
