@@ -603,12 +603,7 @@ struct Calibrator::Impl {
                   "%s and tilted %.2f deg against the ground compared with GP-init (bounds %.1f cm, %.2f deg)",
                   100 * std::abs(g.height_m), g.height_m >= 0 ? "higher" : "lower", geometry::rad2deg(g.tilt_rad),
                   100 * gates.max_ground_height_disagreement_m, geometry::rad2deg(gates.max_ground_tilt_disagreement_rad));
-    result.status = CalibrationStatus::kNotConverged;
-    result.reason_code = ReasonCode::kSubsetDisagreement;
-    result.reason = buf;
-    result.T_camera_lidar = result.T_camera_lidar_init;  // as for any unconfirmed refinement
-    result.sigma = gp.sigma;
-    result.translation_source = gp.translation_source;
+    unconfirm_refinement(ReasonCode::kSubsetDisagreement, buf);
   }
 
   // The interval [a, b] of odometry around t for a motion estimate: +-50 ms, clipped to the LiDAR's
@@ -660,11 +655,19 @@ struct Calibrator::Impl {
         bad += std::string(bad.empty() ? "" : ", ") + axes[i] + " " + std::to_string(100 * result.sigma[k]) + " cm";
     }
     if (bad.empty()) return;
+    unconfirm_refinement(ReasonCode::kDegenerateDirection,
+                         "edge refinement not converged: translation confounded with the LiDAR-camera time offset (+-" +
+                             std::to_string(1000 * cfg.refine.time_offset_sigma_s) + " ms at the rig's speed): sigma " +
+                             bad);
+  }
+
+  // A converged refinement that a later check rejects: not converged, and the reported extrinsic goes
+  // back to GP-init's, as for any unconfirmed refinement.
+  void unconfirm_refinement(ReasonCode code, const std::string& reason) {
     result.status = CalibrationStatus::kNotConverged;
-    result.reason_code = ReasonCode::kDegenerateDirection;
-    result.reason = "edge refinement not converged: translation confounded with the LiDAR-camera time offset (+-" +
-                    std::to_string(1000 * cfg.refine.time_offset_sigma_s) + " ms at the rig's speed): sigma " + bad;
-    result.T_camera_lidar = result.T_camera_lidar_init;  // as for any unconfirmed refinement
+    result.reason_code = code;
+    result.reason = reason;
+    result.T_camera_lidar = result.T_camera_lidar_init;
     result.sigma = gp.sigma;
     result.translation_source = gp.translation_source;
   }
