@@ -518,18 +518,14 @@ struct Calibrator::Impl {
     const auto& gc = cfg.gpinit_gates;
     std::string bad;
     const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
-    for (int i = 0; i < 3; ++i)
-      if (gp.sigma[i] > gc.max_sigma_translation_m) bad += std::string(bad.empty() ? "" : ", ") + names[i];
-    std::string by_motion;
+    std::string by_motion;  // axes within the sigma gate whose lever arm comes from the motion rows
     for (int i = 0; i < 3; ++i) {
       const std::string& src = gp.translation_source[i];
       const bool motion = src.find("motion") != std::string::npos || src.find("hand-eye") != std::string::npos;
-      if (motion && !gc.motion_translation_converges && gp.sigma[i] <= gc.max_sigma_translation_m)
+      if (gp.sigma[i] > gc.max_sigma_translation_m)
+        bad += std::string(bad.empty() ? "" : ", ") + names[i];
+      else if (motion && !gc.motion_translation_converges)
         by_motion += std::string(by_motion.empty() ? "" : ", ") + names[i];
-    }
-    for (int i = 3; i < 6; ++i) {
-      const double lim = i == 4 ? gc.max_sigma_yaw_rad : gc.max_sigma_roll_pitch_rad;
-      (void)lim;
     }
     // Rotation: the axis about the ground normal is the motion-direction (yaw-like) one.
     const Vec3 up_c = gp.T_camera_lidar.linear() * Vec3::UnitZ();
