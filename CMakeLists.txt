@@ -29,7 +29,12 @@ endif()
 
 # --- dependencies: all Debian packages (see README "Dependencies") ---------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
+# The product links core, imgproc, video and calib3d only (GALIBR_OPENCV_LIBS). imgcodecs is for the
+# tests and benchmarks (they read and write images through OpenCV to check our own PNG/JPEG code):
+# it pulls 139 shared libraries into a process, 0.12 s CPU at every start (drivers/io/jpeg_decoder.hpp).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d imgcodecs)
+set(GALIBR_OPENCV_LIBS opencv_core opencv_imgproc opencv_video opencv_calib3d)
+find_package(JPEG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)

@@ -3,4 +3,4 @@ file(GLOB_RECURSE GALIBR_DRIVERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 add_library(galibr_drivers STATIC ${GALIBR_DRIVERS_SOURCES})
 target_include_directories(galibr_drivers PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(galibr_drivers PUBLIC galibr_core galibr_rt nlohmann_json::nlohmann_json
-  yaml-cpp PkgConfig::PCAP PkgConfig::LIBUSB PkgConfig::LIBDEFLATE Threads::Threads)
+  yaml-cpp PkgConfig::PCAP PkgConfig::LIBUSB PkgConfig::LIBDEFLATE JPEG::JPEG Threads::Threads)

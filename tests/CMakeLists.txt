@@ -6,7 +6,7 @@ foreach(suite core drivers rt firmware_host tools e2e)
   if(SUITE_SOURCES)
     add_executable(test_${suite} ${SUITE_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_process.cpp
       ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter_impl.cpp)
-    target_link_libraries(test_${suite} PRIVATE galibr_tools GTest::gtest GTest::gmock GTest::gtest_main)
+    target_link_libraries(test_${suite} PRIVATE galibr_tools opencv_imgcodecs GTest::gtest GTest::gmock GTest::gtest_main)
     target_compile_definitions(test_${suite} PRIVATE
       GALIBR_SHARED_DATA="${GALIBR_SHARED_DATA}"
       GALIBR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

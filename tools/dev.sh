@@ -12,7 +12,7 @@ JOBS="${JOBS:-$(nproc)}"
 
 PACKAGES=(build-essential cmake pkg-config ccache
   libeigen3-dev libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libpcap-dev libusb-1.0-0-dev libdeflate-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  libpcap-dev libusb-1.0-0-dev libdeflate-dev libjpeg62-turbo-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   tshark python3 python3-can python3-canmatrix)
 
 deps() {

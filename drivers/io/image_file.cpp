@@ -1,11 +1,9 @@
 #include "drivers/io/image_file.hpp"
 
 #include "drivers/io/input_error.hpp"
+#include "drivers/io/jpeg_decoder.hpp"
 #include "drivers/io/png_decoder.hpp"
 #include "drivers/io/text_file.hpp"
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 namespace galibr::drivers {
 
@@ -17,27 +15,21 @@ cv::Mat read_image_file(const std::filesystem::path& path) {
   if (bytes.empty()) throw InputError(path.string(), "empty file (0 bytes; expected a PNG or JPEG image)");
   const std::uint8_t* data = bytes.data();
   cv::Mat img;
-  // PNG: our decoder (drivers/io/png_decoder.hpp) for the common 8-bit kinds; OpenCV for the rest.
+  std::string why;
   if (has_png_signature(data, bytes.size())) {
-    std::string why;
     const PngDecodeStatus png = decode_png(data, bytes.size(), img, &why);
     if (png == PngDecodeStatus::kOk) return img;
-    if (png == PngDecodeStatus::kCorrupt) throw InputError(path.string(), "damaged PNG: " + why);
+    throw InputError(path.string(), (png == PngDecodeStatus::kCorrupt ? "damaged PNG: " : "unsupported PNG: ") + why);
   }
-  try {
-    img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(data)),
-                       cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(path.string(), std::string("unreadable image (") + e.what() + ")");
+  if (has_jpeg_signature(data, bytes.size())) {
+    bool gray = false;
+    if (jpeg_is_gray(data, bytes.size(), gray) &&
+        decode_jpeg(data, bytes.size(), gray ? JpegColour::kGray : JpegColour::kBgr, img, &why))
+      return img;
+    if (why.empty()) decode_jpeg(data, bytes.size(), JpegColour::kGray, img, &why);
+    throw InputError(path.string(), "damaged JPEG: " + why);
   }
-  if (img.empty()) throw InputError(path.string(), "unreadable image (expected a PNG or JPEG file)");
-  if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
-  if (img.depth() != CV_8U)
-    throw InputError(path.string(), "unsupported pixel depth (expected 8- or 16-bit)");
-  if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
-  else if (img.channels() == 2 || img.channels() > 4)
-    throw InputError(path.string(), "unsupported channel count (expected gray, BGR or BGRA)");
-  return img;
+  throw InputError(path.string(), "unreadable image (not a PNG or JPEG file: no PNG signature or JPEG start-of-image marker)");
 }
 
 }  // namespace galibr::drivers

@@ -1,13 +1,15 @@
 #pragma once
-// A PNG decoder for the images recorded sequences are made of (KITTI's 8-bit RGB and gray PNGs, the
-// onboard recording's frames): 8-bit, non-interlaced, gray / RGB / RGBA. Chunks are checked (CRC-32
-// of every critical chunk), the IDAT stream is inflated in one call with libdeflate (whole-buffer,
-// about twice as fast as zlib's streaming inflate that libpng uses) and the five PNG row filters are
-// undone in place (PNG specification, 2nd edition, §9).
+// A PNG decoder for camera images: every colour type and bit depth PNG allows (gray 1-16 bit, RGB,
+// palette, gray+alpha, RGBA; Adam7 interlacing), returned as 8-bit gray or BGR (alpha and
+// transparency dropped, 16-bit samples rounded to 8). Chunks are checked (CRC-32 of every critical
+// chunk), the IDAT stream is inflated in one call with libdeflate (whole-buffer, about twice as fast
+// as zlib's streaming inflate that libpng uses) and the five PNG row filters are undone in place
+// (PNG specification, 2nd edition, §9); the recorded sequences' case (8-bit gray / RGB / RGBA, not
+// interlaced) has specialised loops.
 //
-// Why not only OpenCV: decoding is 0.7 s of the 4.4 s a whole `galibr calibrate` takes on the KITTI
-// drive, most of it in zlib. Anything else PNG allows (palette, 16-bit, gray+alpha, transparency
-// chunks, interlacing) is reported as unsupported here, and read_image_file() gives it to OpenCV.
+// Why not OpenCV: decoding was 0.7 s of the 4.4 s a whole `galibr calibrate` took on the KITTI drive,
+// most of it in zlib; and OpenCV's imgcodecs module pulls 139 shared libraries into the process
+// (see jpeg_decoder.hpp).
 #include <opencv2/core.hpp>
 
 #include <cstddef>
@@ -18,7 +20,7 @@ namespace galibr::drivers {
 
 enum class PngDecodeStatus {
   kOk,           // `image` holds the picture: CV_8UC1 (gray) or CV_8UC3 (BGR; alpha dropped)
-  kUnsupported,  // a valid PNG outside the fast path above; `why` says which feature
+  kUnsupported,  // a critical chunk this decoder does not know (none is defined in PNG 2nd ed.)
   kCorrupt,      // not a PNG, or damaged; `why` says where (chunk, CRC, inflate, filter)
 };
 

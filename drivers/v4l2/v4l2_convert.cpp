@@ -1,6 +1,6 @@
 #include "drivers/v4l2/v4l2_convert.hpp"
 
-#include <opencv2/imgcodecs.hpp>
+#include "drivers/io/jpeg_decoder.hpp"
 
 namespace galibr::drivers::v4l2 {
 
@@ -14,15 +14,9 @@ void yuyv_to_gray(const std::uint8_t* data, int width, int height, int bytes_per
 }
 
 bool mjpeg_to_gray(const std::uint8_t* data, std::size_t size, int width, int height, cv::Mat& gray) {
-  if (size < 4 || data[0] != 0xFF || data[1] != 0xD8) return false;  // SOI marker
-  const cv::Mat encoded(1, static_cast<int>(size), CV_8UC1, const_cast<std::uint8_t*>(data));
-  cv::Mat decoded;
-  try {
-    decoded = cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception&) {
-    return false;
-  }
-  if (decoded.empty() || decoded.cols != width || decoded.rows != height) return false;
+  thread_local cv::Mat decoded;  // reused: same size every frame
+  if (!decode_jpeg(data, size, JpegColour::kGray, decoded, nullptr)) return false;
+  if (decoded.cols != width || decoded.rows != height) return false;
   decoded.copyTo(gray);
   return true;
 }

@@ -11,7 +11,7 @@ namespace galibr::drivers::v4l2 {
 // allowed). `gray` is (re)created only when its size differs, so a preallocated Mat is reused.
 void yuyv_to_gray(const std::uint8_t* data, int width, int height, int bytes_per_line, cv::Mat& gray);
 
-// Decodes one MJPEG buffer (cv::imdecode, grayscale). Returns false when it is not a decodable
+// Decodes one MJPEG buffer (libjpeg, luma only: drivers/io/jpeg_decoder.hpp). Returns false when it is not a decodable
 // JPEG or its size differs from width×height. Unlike YUYV this allocates (inside libjpeg).
 bool mjpeg_to_gray(const std::uint8_t* data, std::size_t size, int width, int height, cv::Mat& gray);
 

@@ -4,6 +4,6 @@ file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cp
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE galibr_tools benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE galibr_tools opencv_imgcodecs benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE GALIBR_SHARED_DATA="${GALIBR_SHARED_DATA}")
 endforeach()

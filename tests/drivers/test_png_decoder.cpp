@@ -1,5 +1,6 @@
-// The PNG fast path (drivers/io/png_decoder.hpp) must give exactly the pixels OpenCV gives, for
-// every row filter, and must refuse damaged files with the reason instead of returning a picture.
+// The PNG decoder (drivers/io/png_decoder.hpp) must give exactly the pixels OpenCV gives, for every
+// row filter, colour type, bit depth and interlacing, and must refuse damaged files with the reason
+// instead of returning a picture.
 #include "drivers/io/image_file.hpp"
 #include "drivers/io/input_error.hpp"
 #include "drivers/io/png_decoder.hpp"
@@ -11,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -100,6 +102,77 @@ bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
 }
 
+// A PNG of any colour type, bit depth and interlacing written by hand: `samples` holds
+// width*height*channels sample values (row-major, file channel order); they are packed at `depth`
+// bits, split into the Adam7 passes when `interlaced`, and each pass row filtered with
+// filters[row % filters.size()] at the byte distance PNG prescribes (§9.2).
+std::vector<std::uint8_t> make_any_png(int width, int height, int depth, int color, int channels,
+                                       const std::vector<int>& samples, bool interlaced,
+                                       const std::vector<std::uint8_t>& palette, const std::vector<int>& filters) {
+  struct P { int x0, y0, dx, dy; };
+  const std::vector<P> passes = interlaced ? std::vector<P>{{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
+                                                             {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}}
+                                           : std::vector<P>{{0, 0, 1, 1}};
+  const int bpp = std::max(1, channels * depth / 8);
+  std::vector<std::uint8_t> raw;
+  int row_index = 0;
+  for (const P& p : passes) {
+    const int pw = width > p.x0 ? (width - p.x0 + p.dx - 1) / p.dx : 0;
+    const int ph = height > p.y0 ? (height - p.y0 + p.dy - 1) / p.dy : 0;
+    if (pw == 0 || ph == 0) continue;
+    const std::size_t n = (static_cast<std::size_t>(pw) * channels * depth + 7) / 8;
+    std::vector<std::uint8_t> prev(n, 0), cur(n);
+    for (int j = 0; j < ph; ++j, ++row_index) {
+      std::fill(cur.begin(), cur.end(), 0);
+      for (int i = 0; i < pw; ++i)
+        for (int c = 0; c < channels; ++c) {
+          const int x = p.x0 + i * p.dx, y = p.y0 + j * p.dy;
+          const int v = samples[static_cast<std::size_t>((y * width + x) * channels + c)];
+          const std::size_t k = static_cast<std::size_t>(i) * channels + c;
+          if (depth == 16) {
+            cur[2 * k] = static_cast<std::uint8_t>(v >> 8);
+            cur[2 * k + 1] = static_cast<std::uint8_t>(v & 0xff);
+          } else if (depth == 8) {
+            cur[k] = static_cast<std::uint8_t>(v);
+          } else {
+            const std::size_t bit = k * depth;
+            cur[bit / 8] |= static_cast<std::uint8_t>(v << (8 - depth - static_cast<int>(bit % 8)));
+          }
+        }
+      const int f = filters[static_cast<std::size_t>(row_index) % filters.size()];
+      raw.push_back(static_cast<std::uint8_t>(f));
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= static_cast<std::size_t>(bpp) ? cur[i - bpp] : 0, b = prev[i];
+        const int c = i >= static_cast<std::size_t>(bpp) ? prev[i - bpp] : 0;
+        const int pred = f == 1 ? a : f == 2 ? b : f == 3 ? (a + b) / 2 : f == 4 ? paeth(a, b, c) : 0;
+        raw.push_back(static_cast<std::uint8_t>(cur[i] - pred));
+      }
+      prev = cur;
+    }
+  }
+  libdeflate_compressor* z = libdeflate_alloc_compressor(6);
+  std::vector<std::uint8_t> zdata(libdeflate_zlib_compress_bound(z, raw.size()));
+  zdata.resize(libdeflate_zlib_compress(z, raw.data(), raw.size(), zdata.data(), zdata.size()));
+  libdeflate_free_compressor(z);
+  std::vector<std::uint8_t> png = {137, 80, 78, 71, 13, 10, 26, 10}, ihdr;
+  put32(ihdr, static_cast<std::uint32_t>(width));
+  put32(ihdr, static_cast<std::uint32_t>(height));
+  ihdr.insert(ihdr.end(), {static_cast<std::uint8_t>(depth), static_cast<std::uint8_t>(color), 0, 0,
+                           static_cast<std::uint8_t>(interlaced ? 1 : 0)});
+  put_chunk(png, "IHDR", ihdr);
+  if (!palette.empty()) put_chunk(png, "PLTE", palette);
+  put_chunk(png, "IDAT", zdata);
+  put_chunk(png, "IEND", {});
+  return png;
+}
+
+std::vector<int> random_samples(std::size_t count, int max_value, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<int> v(count);
+  for (auto& x : v) x = static_cast<int>(rng() % static_cast<unsigned>(max_value + 1));
+  return v;
+}
+
 }  // namespace
 
 TEST(PngDecoder, EveryRowFilterAndChannelCountGivesOpenCvsPixels) {
@@ -171,25 +244,92 @@ TEST(PngDecoder, DamagedFilesAreRefusedWithTheReason) {
   }
 }
 
-TEST(PngDecoder, OtherKindsAreLeftToOpenCv) {
+// Every other kind PNG allows decodes too (OpenCV, through libpng, is the independent reference):
+// 16-bit samples rounded to 8 bits, alpha dropped.
+TEST(PngDecoder, SixteenBitImagesAreRoundedToEightBits) {
+  for (int type : {CV_16UC1, CV_16UC3, CV_16UC4}) {
+    cv::Mat deep(10, 12, type);
+    cv::randu(deep, 0, 65535);
+    std::vector<std::uint8_t> png;
+    ASSERT_TRUE(cv::imencode(".png", deep, png));
+    cv::Mat out;
+    std::string why;
+    ASSERT_EQ(decode_png(png.data(), png.size(), out, &why), PngDecodeStatus::kOk) << why;
+    cv::Mat expected;
+    deep.convertTo(expected, CV_8U, 1.0 / 257.0);
+    if (expected.channels() == 4) cv::cvtColor(expected, expected, cv::COLOR_BGRA2BGR);
+    EXPECT_TRUE(same_pixels(out, expected)) << "type " << type;
+  }
+  // ... and read_image_file reads them the same way.
   cv::Mat deep(10, 12, CV_16UC1);
   cv::randu(deep, 0, 65535);
   std::vector<std::uint8_t> png;
   ASSERT_TRUE(cv::imencode(".png", deep, png));
-  cv::Mat out;
-  std::string why;
-  EXPECT_EQ(decode_png(png.data(), png.size(), out, &why), PngDecodeStatus::kUnsupported);
-  EXPECT_NE(why.find("16-bit"), std::string::npos) << why;
-  // ... and read_image_file still reads it (through OpenCV), scaled to 8 bits.
-  const auto dir = galibr::test::temp_dir("png_16bit");
-  const auto path = dir / "deep.png";
+  const auto path = galibr::test::temp_dir("png_16bit") / "deep.png";
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(png.data()),
                                               static_cast<std::streamsize>(png.size()));
   const cv::Mat read = galibr::drivers::read_image_file(path);
-  ASSERT_EQ(read.type(), CV_8UC1);
   cv::Mat expected;
   deep.convertTo(expected, CV_8U, 1.0 / 257.0);
   EXPECT_TRUE(same_pixels(read, expected));
+}
+
+TEST(PngDecoder, PaletteGrayAlphaAndLowBitDepthsMatchOpenCv) {
+  const int w = 29, h = 13;
+  const std::size_t n = static_cast<std::size_t>(w * h);
+  std::vector<std::uint8_t> palette;
+  for (int i = 0; i < 256; ++i) palette.insert(palette.end(), {static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(255 - i),
+                                                               static_cast<std::uint8_t>((i * 7) & 0xff)});
+  struct Kind { int depth, color, channels; bool gray; };
+  for (const Kind k : {Kind{8, 3, 1, false}, Kind{2, 3, 1, false}, Kind{4, 3, 1, false}, Kind{8, 4, 2, true},
+                       Kind{16, 4, 2, true}, Kind{1, 0, 1, true}, Kind{2, 0, 1, true}, Kind{4, 0, 1, true}}) {
+    const int max_value = (1 << k.depth) - 1;
+    const auto png = make_any_png(w, h, k.depth, k.color, k.channels, random_samples(n * k.channels, max_value, 11 + k.depth),
+                                  false, k.color == 3 ? palette : std::vector<std::uint8_t>{}, {0, 1, 2, 3, 4});
+    cv::Mat ours;
+    std::string why;
+    ASSERT_EQ(decode_png(png.data(), png.size(), ours, &why), PngDecodeStatus::kOk)
+        << "colour " << k.color << " depth " << k.depth << ": " << why;
+    cv::Mat theirs = cv::imdecode(png, k.gray ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+    if (k.depth == 16) {  // OpenCV keeps 16 bits with IMREAD_ANYDEPTH: scale as read_image_file does
+      theirs = cv::imdecode(png, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
+      theirs.convertTo(theirs, CV_8U, 1.0 / 257.0);
+    }
+    EXPECT_TRUE(same_pixels(ours, theirs)) << "colour " << k.color << " depth " << k.depth;
+  }
+}
+
+TEST(PngDecoder, InterlacedImagesMatchOpenCv) {
+  struct Kind { int w, h, depth, color, channels; bool gray; };
+  // Sizes below 8 leave some Adam7 passes empty; odd sizes give partial pass columns and rows.
+  for (const Kind k : {Kind{37, 23, 8, 2, 3, false}, Kind{5, 3, 8, 2, 3, false}, Kind{1, 1, 8, 0, 1, true},
+                       Kind{19, 9, 16, 0, 1, true}, Kind{33, 17, 1, 0, 1, true}, Kind{16, 16, 8, 6, 4, false}}) {
+    const auto samples = random_samples(static_cast<std::size_t>(k.w * k.h * k.channels), (1 << k.depth) - 1, 3 + k.w);
+    const auto png = make_any_png(k.w, k.h, k.depth, k.color, k.channels, samples, true, {}, {4, 0, 3, 1, 2});
+    cv::Mat ours;
+    std::string why;
+    ASSERT_EQ(decode_png(png.data(), png.size(), ours, &why), PngDecodeStatus::kOk) << k.w << "x" << k.h << ": " << why;
+    cv::Mat theirs = cv::imdecode(png, k.gray ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+    if (k.depth == 16) {  // IMREAD_GRAYSCALE keeps 16 bits for a 16-bit file: scale as read_image_file does
+      theirs = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+      theirs.convertTo(theirs, CV_8U, 1.0 / 257.0);
+    }
+    EXPECT_TRUE(same_pixels(ours, theirs)) << k.w << "x" << k.h << " colour " << k.color << " depth " << k.depth;
+  }
+}
+
+TEST(PngDecoder, InvalidKindsAndPalettesAreRefusedWithTheReason) {
+  cv::Mat out;
+  std::string why;
+  const auto bad_depth = make_any_png(4, 4, 4, 2, 3, std::vector<int>(48, 1), false, {}, {0});  // RGB at 4 bits
+  EXPECT_EQ(decode_png(bad_depth.data(), bad_depth.size(), out, &why), PngDecodeStatus::kCorrupt);
+  EXPECT_NE(why.find("colour type 2 with 4-bit"), std::string::npos) << why;
+  const auto no_plte = make_any_png(4, 4, 8, 3, 1, std::vector<int>(16, 1), false, {}, {0});
+  EXPECT_EQ(decode_png(no_plte.data(), no_plte.size(), out, &why), PngDecodeStatus::kCorrupt);
+  EXPECT_NE(why.find("PLTE"), std::string::npos) << why;
+  const auto beyond = make_any_png(4, 4, 8, 3, 1, std::vector<int>(16, 5), false, {1, 2, 3, 4, 5, 6}, {0});
+  EXPECT_EQ(decode_png(beyond.data(), beyond.size(), out, &why), PngDecodeStatus::kCorrupt);
+  EXPECT_NE(why.find("palette index 5"), std::string::npos) << why;
 }
 
 TEST(PngDecoder, KittiImagesMatchOpenCv) {

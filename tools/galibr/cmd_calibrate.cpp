@@ -4,10 +4,10 @@
 #include "core/pipeline/calibrator.hpp"
 #include "drivers/dataset.hpp"
 #include "drivers/io/result_file.hpp"
+#include "drivers/io/png_encoder.hpp"
 #include "tools/galibr/command.hpp"
 #include "tools/galibr/lib/trajectory_writer.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -59,7 +59,7 @@ void write_overlay(galibr::drivers::Sequence& seq, const galibr::CalibrationResu
     const cv::Mat before = overlay_panel(f, scan, K, r.T_camera_lidar_init, "before: GP-init");
     cv::vconcat(before, out, out);
   }
-  if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write overlay " + path);
+  galibr::drivers::write_png_file(path, out);
 }
 
 // Everything the command line sets; tuning values at 0 / negative / false leave the config default.

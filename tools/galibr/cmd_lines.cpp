@@ -1,9 +1,10 @@
 // `galibr lines IMAGE -o out.png`: draws the ELSED line segments of an image (and, with --lsd,
 // OpenCV's LSD segments side by side) and prints how many were found and how long it took.
 #include "core/refine/elsed_detector.hpp"
+#include "drivers/io/image_file.hpp"
+#include "drivers/io/png_encoder.hpp"
 #include "tools/galibr/command.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
@@ -26,8 +27,8 @@ void draw(cv::Mat& canvas, const std::vector<cv::Vec4f>& segs, const cv::Scalar&
 }
 
 int run(const LinesOptions& o) {
-  const cv::Mat gray = cv::imread(o.image, cv::IMREAD_GRAYSCALE);
-  if (gray.empty()) throw std::runtime_error("cannot read image " + o.image);
+  cv::Mat gray = galibr::drivers::read_image_file(o.image);
+  if (gray.channels() == 3) cv::cvtColor(gray, gray, cv::COLOR_BGR2GRAY);
   galibr::refine::ElsedDetector elsed({}, gray.cols, gray.rows);
   double best = 1e9;
   std::vector<cv::Vec4f> segs;
@@ -63,7 +64,7 @@ int run(const LinesOptions& o) {
     cv::putText(right, "OpenCV LSD", {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.8, {0, 128, 255}, 2);
     cv::vconcat(left, right, out);
   }
-  if (!o.out.empty() && !cv::imwrite(o.out, out)) throw std::runtime_error("cannot write " + o.out);
+  if (!o.out.empty()) galibr::drivers::write_png_file(o.out, out);
   return 0;
 }
 

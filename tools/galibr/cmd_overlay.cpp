@@ -3,12 +3,12 @@
 #include "core/geometry/se3.hpp"
 #include "drivers/dataset.hpp"
 #include "drivers/io/input_error.hpp"
+#include "drivers/io/png_encoder.hpp"
 #include "drivers/io/result_file.hpp"
 #include "drivers/truth.hpp"
 #include "tools/galibr/command.hpp"
 #include "tools/galibr/lib/overlay_render.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -66,8 +66,7 @@ int run_overlay(const OverlayArgs& a) {
   o.caption = cap;
   OverlayStats stats;
   const cv::Mat img = render_overlay(frame.image, scan.points, seq->intrinsics(), T, o, &stats);
-  std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 9};
-  if (!cv::imwrite(a.out, img, params)) throw drivers::InputError(a.out, "cannot write image");
+  drivers::write_png_file(a.out, img, 9);
   std::printf("%s: %zu of %zu points drawn, %dx%d\n", a.out.c_str(), stats.points_drawn, stats.points_in, img.cols,
               img.rows);
   return 0;

@@ -14,6 +14,7 @@
 #include "drivers/io/camera_info_yaml.hpp"
 #include "drivers/io/input_error.hpp"
 #include "drivers/io/pcap_writer.hpp"
+#include "drivers/io/png_encoder.hpp"
 #include "drivers/net/udp_endpoint.hpp"
 #include "drivers/ouster/udp_receiver.hpp"
 #include "drivers/recording/frame_log.hpp"
@@ -23,7 +24,6 @@
 #include "rt/monotonic_time.hpp"
 #include "tools/galibr/command.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
 #include <csignal>
@@ -152,7 +152,7 @@ int run(const RecordOptions& o) {
       ++not_increasing;
       continue;
     }
-    cv::imwrite((out / "frames" / galibr::drivers::frame_file_name(stamps.size())).string(), frame.image);
+    galibr::drivers::write_png_file(out / "frames" / galibr::drivers::frame_file_name(stamps.size()), frame.image);
     stamps.push_back(t);
   }
   g_stop = true;

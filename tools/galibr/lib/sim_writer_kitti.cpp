@@ -1,9 +1,9 @@
 #include "tools/galibr/lib/sim_writer.hpp"
 
 #include "drivers/io/input_error.hpp"
+#include "drivers/io/png_encoder.hpp"
 #include "drivers/io/text_file.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <cstring>
@@ -59,11 +59,6 @@ std::string kitti_scan_bytes(const sim::SimScan& scan, const sim::LidarRays& ray
   return bytes;
 }
 
-void write_png(const fs::path& path, const cv::Mat& image) {
-  std::vector<unsigned char> buf;
-  if (!cv::imencode(".png", image, buf, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw drivers::InputError(path.string(), "PNG encoding failed");
-  drivers::write_file_atomic(path, std::string(buf.begin(), buf.end()));
-}
+void write_png(const fs::path& path, const cv::Mat& image) { drivers::write_png_file(path, image, 1); }
 
 }  // namespace galibr::tools
