@@ -1,5 +1,7 @@
 #include "drivers/io/png_decoder.hpp"
 
+#include "drivers/io/png_format.hpp"
+
 #include <libdeflate.h>
 
 #include <algorithm>
@@ -11,8 +13,6 @@
 namespace galibr::drivers {
 
 namespace {
-
-constexpr std::uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
 
 std::uint32_t be32(const std::uint8_t* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
@@ -26,13 +26,6 @@ struct DecompressorDeleter {
 libdeflate_decompressor* decompressor() {
   thread_local std::unique_ptr<libdeflate_decompressor, DecompressorDeleter> d(libdeflate_alloc_decompressor());
   return d.get();
-}
-
-int paeth(int a, int b, int c) {
-  const int p = a + b - c;
-  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  if (pa <= pb && pa <= pc) return a;
-  return pb <= pc ? b : c;
 }
 
 // Undoes one row's filter in place. `prev` is the previous (already unfiltered) row, or all zeros.
@@ -55,7 +48,7 @@ bool unfilter_row(int filter, std::uint8_t* row, const std::uint8_t* prev, std::
     case 4:
       for (std::size_t i = 0; i < Bpp; ++i) row[i] = static_cast<std::uint8_t>(row[i] + prev[i]);
       for (std::size_t i = Bpp; i < n; ++i)
-        row[i] = static_cast<std::uint8_t>(row[i] + paeth(row[i - Bpp], prev[i], prev[i - Bpp]));
+        row[i] = static_cast<std::uint8_t>(row[i] + png_format::paeth(row[i - Bpp], prev[i], prev[i - Bpp]));
       return true;
     default:
       return false;
@@ -181,7 +174,7 @@ PngDecodeStatus fail(PngDecodeStatus status, std::string* why, const std::string
 }  // namespace
 
 bool has_png_signature(const std::uint8_t* data, std::size_t size) {
-  return size >= 8 && std::memcmp(data, kSignature, 8) == 0;
+  return size >= 8 && std::memcmp(data, png_format::kSignature, 8) == 0;
 }
 
 PngDecodeStatus decode_png(const std::uint8_t* data, std::size_t size, cv::Mat& image, std::string* why) {

@@ -3,6 +3,8 @@
 #include "drivers/io/input_error.hpp"
 #include "drivers/io/text_file.hpp"
 
+#include "drivers/io/png_format.hpp"
+
 #include <libdeflate.h>
 
 #include <algorithm>
@@ -16,8 +18,6 @@ namespace galibr::drivers {
 
 namespace {
 
-constexpr std::uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
-
 void put32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<std::uint8_t>(v >> s));
 }
@@ -28,13 +28,6 @@ void put_chunk(std::vector<std::uint8_t>& out, const char* type, const std::uint
   out.insert(out.end(), type, type + 4);
   if (length > 0) out.insert(out.end(), body, body + length);
   put32(out, static_cast<std::uint32_t>(libdeflate_crc32(0, out.data() + start, length + 4)));
-}
-
-int paeth(int a, int b, int c) {
-  const int p = a + b - c;
-  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  if (pa <= pb && pa <= pc) return a;
-  return pb <= pc ? b : c;
 }
 
 // Filters `row` (n bytes, `bpp` bytes per pixel; `prev` the previous raw row or zeros) with `type`.
@@ -48,7 +41,7 @@ void filter_row(int type, const std::uint8_t* row, const std::uint8_t* prev, std
       case 1: predictor = a; break;
       case 2: predictor = b; break;
       case 3: predictor = (a + b) >> 1; break;
-      case 4: predictor = paeth(a, b, c); break;
+      case 4: predictor = png_format::paeth(a, b, c); break;
       default: break;
     }
     out[i] = static_cast<std::uint8_t>(row[i] - predictor);
@@ -122,7 +115,7 @@ bool encode_png(const cv::Mat& image, std::vector<std::uint8_t>& png, int level,
   }
   png.clear();
   png.reserve(zsize + 64);
-  png.insert(png.end(), kSignature, kSignature + 8);
+  png.insert(png.end(), png_format::kSignature, png_format::kSignature + 8);
   std::uint8_t ihdr[13];
   const auto w = static_cast<std::uint32_t>(image.cols), h = static_cast<std::uint32_t>(image.rows);
   for (int i = 0; i < 4; ++i) {
