@@ -244,6 +244,11 @@ PngDecodeStatus decode_png(const std::uint8_t* data, std::size_t size, cv::Mat& 
     const std::uint32_t pw = passes[k].width(l.width), ph = passes[k].height(l.height);
     if (pw > 0 && ph > 0) expected += (l.row_bytes(pw) + 1) * ph;
   }
+  // Deflate expands at most 1032:1: a header declaring more than that is damaged, and would
+  // otherwise make us allocate for it (a 32768x32768 16-bit RGBA header asks for 8 GiB).
+  if (expected / 1032 > zdata.size() + 1)
+    return fail(S::kCorrupt, why, "IHDR declares " + std::to_string(l.width) + "x" + std::to_string(l.height) +
+                                      " pixels, more than " + std::to_string(zdata.size()) + " bytes of image data can hold");
   raw.resize(expected);
   std::size_t got = 0;
   const libdeflate_result rc =

@@ -13,7 +13,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
 #include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,20 @@ std::vector<std::uint8_t> strip_huffman_tables(const std::vector<std::uint8_t>& 
   }
   out.insert(out.end(), jpeg.begin() + static_cast<long>(pos), jpeg.end());
   return out;
+}
+
+// Recomputes every chunk's CRC-32 in place (chunk lengths as they now read; stops at the first
+// length running past the end).
+void fix_crcs(std::vector<std::uint8_t>& png) {
+  std::size_t pos = 8;
+  while (pos + 12 <= png.size()) {
+    const std::size_t length = (std::size_t{png[pos]} << 24) | (std::size_t{png[pos + 1]} << 16) |
+                               (std::size_t{png[pos + 2]} << 8) | png[pos + 3];
+    if (length > png.size() - pos - 12) return;
+    const auto crc = static_cast<std::uint32_t>(libdeflate_crc32(0, png.data() + pos + 4, length + 4));
+    for (int i = 0; i < 4; ++i) png[pos + 8 + length + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+    pos += 12 + length;
+  }
 }
 
 }  // namespace
@@ -172,4 +188,69 @@ TEST(JpegDecoder, DamagedDataIsRefusedWithTheReason) {
   }
   write_bytes(dir / "frame.bmp", not_jpeg);
   EXPECT_THROW(dr::read_image_file(dir / "frame.bmp"), dr::InputError);
+}
+
+// Damaged bytes anywhere (flipped, truncated) give a status, never a crash or a read out of bounds
+// (run this under valgrind when changing a decoder: `valgrind build/bin/test_drivers
+// --gtest_filter='*RandomDamage*'`). A PNG's CRCs catch most flips, so the PNG case also damages
+// chunk bodies and then recomputes their CRCs: the header's size, depth, colour type and interlace
+// fields and the compressed data all reach the decoder.
+TEST(ImageDecoders, RandomDamageGivesAStatusNeverACrash) {
+  std::mt19937 rng(17);
+  const cv::Mat picture = test_picture(CV_8UC3);
+  std::vector<std::uint8_t> png, jpeg;
+  ASSERT_TRUE(dr::encode_png(picture, png, 6, nullptr));
+  ASSERT_TRUE(cv::imencode(".jpg", picture, jpeg));
+  int png_ok = 0, jpeg_ok = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    for (auto* bytes : {&png, &jpeg}) {
+      std::vector<std::uint8_t> damaged = *bytes;
+      const int flips = 1 + static_cast<int>(rng() % 8);
+      for (int f = 0; f < flips; ++f) damaged[rng() % damaged.size()] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+      if (bytes == &png && trial % 8 == 3) {  // the header's fields only: sizes, depth, colour, interlace
+        damaged = *bytes;
+        damaged[16 + rng() % 13] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+      }
+      if (bytes == &png && trial % 2 == 1) fix_crcs(damaged);
+      if (trial % 4 == 0) damaged.resize(rng() % damaged.size());
+      cv::Mat out;
+      std::string why;
+      if (bytes == &png) {
+        const auto s = dr::decode_png(damaged.data(), damaged.size(), out, &why);
+        if (s == dr::PngDecodeStatus::kOk) {
+          ++png_ok;
+          EXPECT_EQ(out.size(), picture.size());
+        } else {
+          EXPECT_FALSE(why.empty());
+        }
+      } else if (dr::decode_jpeg(damaged.data(), damaged.size(), dr::JpegColour::kBgr, out, &why)) {
+        ++jpeg_ok;  // libjpeg decodes through damage in the entropy-coded data (with artefacts)
+      } else {
+        EXPECT_FALSE(why.empty());
+      }
+    }
+  }
+  EXPECT_LT(png_ok, 200);  // the CRCs refuse every damaged PNG of the other half
+  std::printf("damaged inputs decoded anyway: PNG %d / 400, JPEG %d / 400\n", png_ok, jpeg_ok);
+}
+
+TEST(ImageDecoders, AHeaderDeclaringMoreThanItsDataIsRefusedBeforeAllocating) {
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(dr::encode_png(test_picture(CV_8UC3), png, 6, nullptr));
+  // IHDR body at byte 16: width, height (big-endian), depth, colour type. 32768 x 32768, 16-bit RGBA:
+  // 8 GiB of pixels from a few kB of data.
+  for (int i : {16, 20}) {
+    png[i] = 0;
+    png[i + 1] = 0;
+    png[i + 2] = 0x80;
+    png[i + 3] = 0;
+  }
+  png[24] = 16;
+  png[25] = 6;
+  fix_crcs(png);
+  cv::Mat out;
+  std::string why;
+  EXPECT_EQ(dr::decode_png(png.data(), png.size(), out, &why), dr::PngDecodeStatus::kCorrupt);
+  EXPECT_NE(why.find("32768x32768"), std::string::npos) << why;
+  EXPECT_TRUE(out.empty());
 }
