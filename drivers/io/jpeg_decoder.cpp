@@ -25,7 +25,9 @@ void on_error(j_common_ptr cinfo) {
   std::longjmp(err->jump, 1);
 }
 
-void on_message(j_common_ptr, int) {}  // warnings (e.g. "premature end of data") are not printed
+void on_message(j_common_ptr, int) {}
+
+constexpr unsigned kMaxSide = 1u << 15;  // as the PNG decoder: no camera image is larger  // warnings (e.g. "premature end of data") are not printed
 
 // The decode itself, with no C++ object that has a destructor alive across setjmp/longjmp.
 bool decode(jpeg_decompress_struct& cinfo, ErrorManager& err, const std::uint8_t* data, std::size_t size,
@@ -35,6 +37,11 @@ bool decode(jpeg_decompress_struct& cinfo, ErrorManager& err, const std::uint8_t
   jpeg_mem_src(&cinfo, data, static_cast<unsigned long>(size));
   if (jpeg_read_header(&cinfo, TRUE) != JPEG_HEADER_OK) {
     std::strncpy(err.message, "no JPEG image in the data", sizeof err.message);
+    return false;
+  }
+  if (cinfo.image_width > kMaxSide || cinfo.image_height > kMaxSide) {
+    std::snprintf(err.message, sizeof err.message, "header declares %ux%u pixels (at most %u per side)",
+                  static_cast<unsigned>(cinfo.image_width), static_cast<unsigned>(cinfo.image_height), kMaxSide);
     return false;
   }
   if (gray_file) *gray_file = cinfo.num_components == 1;

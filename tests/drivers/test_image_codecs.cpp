@@ -254,3 +254,23 @@ TEST(ImageDecoders, AHeaderDeclaringMoreThanItsDataIsRefusedBeforeAllocating) {
   EXPECT_NE(why.find("32768x32768"), std::string::npos) << why;
   EXPECT_TRUE(out.empty());
 }
+
+TEST(ImageDecoders, AJpegHeaderDeclaringAHugeImageIsRefused) {
+  std::vector<std::uint8_t> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", test_picture(CV_8UC1), jpeg));
+  // The start-of-frame segment (FF C0): length(2) precision(1) height(2) width(2).
+  std::size_t sof = 0;
+  for (std::size_t i = 2; i + 9 < jpeg.size(); ++i)
+    if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC0) {
+      sof = i;
+      break;
+    }
+  ASSERT_GT(sof, 0u);
+  jpeg[sof + 5] = jpeg[sof + 7] = 0x90;  // 36864 x 36864: 1.3 Gpx, within JPEG's (and libjpeg's) limits
+  jpeg[sof + 6] = jpeg[sof + 8] = 0x00;
+  cv::Mat out;
+  std::string why;
+  EXPECT_FALSE(dr::decode_jpeg(jpeg.data(), jpeg.size(), dr::JpegColour::kGray, out, &why));
+  EXPECT_NE(why.find("36864x36864"), std::string::npos) << "why: " << why;
+  EXPECT_TRUE(out.empty());
+}
