@@ -3,7 +3,8 @@
 # --vo` -> errors of T_camera_lidar_init against truth.yaml (paper metric: E = T_est * T_gt^-1, per
 # axis cm / deg, camera axes) and the VO scale error (keyframe path length vs the true camera path
 # over the same frames), split into its camera side (cam %: the scale rule fed with the true LiDAR
-# steps; jit %: SfM per-step scale spread) and its LiDAR side (lidar %: odometry path vs truth). Prints one row per run and the medians of |error| per preset and overall.
+# steps; jit %: SfM per-step scale spread) and its LiDAR side (lidar %: odometry path vs truth; lchord %: odometry
+# chord length vs truth over the scale rule's chords, CHORD_S s, default 1 = pipeline.scale_chord_s). Prints one row per run and the medians of |error| per preset and overall.
 # The same errors in the LiDAR axes too (h = height along the LiDAR's z; for a tilted camera the
 # camera-axis y mixes in the forward error).
 #   tools/eval_gpinit.sh [BUILD_DIR] [SEEDS] [FRAMES]     e.g. tools/eval_gpinit.sh build-E "1 2 3 4 5" 0
@@ -80,38 +81,51 @@ try:
         # Which side is wrong: PATH.sides.txt has the raw SfM pose (segment frame and scale) and the
         # LiDAR odometry pose per keyframe. Over the same keyframe intervals:
         #   lidar_err_pct: LiDAR odometry path vs the true LiDAR path (LiDAR side);
-        #   cam_err_pct:   the VO scale error the calibrator's own rule (median LiDAR step / SfM step
-        #                  per segment) would give with the *true* LiDAR steps (camera side: SfM);
+        #   cam_err_pct:   the VO scale error the calibrator's own rule (median LiDAR / SfM ratio over
+        #                  keyframe chords >= CHORD_S s per segment, pipeline.scale_chord_s; 0 = per
+        #                  step) would give with the *true* LiDAR poses (camera side: SfM);
+        #   lidar_chord_pct: the odometry's chord length vs the true LiDAR chord over the same chords
+        #                  (what the scale rule takes from the LiDAR side);
         #   sfm_jitter_pct: robust spread of the per-step scale true camera step / SfM step within a
         #                  segment (SfM step noise and scale drift).
         lp = tru.get("lidar_poses")
         sp = os.path.join(d, "vo.txt.sides.txt")
+        chord_ns = int(float(os.environ.get("CHORD_S", "1.0")) * 1e9)
         if lp and os.path.exists(sp):
             gl = [list(map(float, l.split())) for l in open(os.path.join(d, lp)) if l.strip()]
             sd = [l.split() for l in open(sp) if l.strip()]
             tpos = lambda P: [P[3], P[7], P[11]]
-            segs = {}
-            for k in range(1, len(sd)):
-                a, b = sd[k-1], sd[k]
-                if a[1] != b[1] or float(b[2]) <= 0: continue
-                i, j = int(a[0]), int(b[0])
-                if j >= len(gt) or j >= len(gl): continue
-                sfm = math.dist([float(a[3+3]), float(a[3+7]), float(a[3+11])], [float(b[3+3]), float(b[3+7]), float(b[3+11])])
-                lid = math.dist([float(a[15+3]), float(a[15+7]), float(a[15+11])], [float(b[15+3]), float(b[15+7]), float(b[15+11])])
-                if sfm <= 0: continue
-                segs.setdefault(b[1], []).append((sfm, lid, math.dist(tpos(gt[i]), tpos(gt[j])), math.dist(tpos(gl[i]), tpos(gl[j])), float(b[2])))
+            med = lambda xs: sorted(xs)[len(xs)//2]
+            segs = {}  # segment -> keyframes (stamp, sfm pos, odometry pos, true camera pos, true LiDAR pos)
+            for k in range(len(sd)):
+                b = sd[k]
+                i = int(b[0])
+                if float(b[2]) <= 0 or i >= len(gt) or i >= len(gl): continue
+                segs.setdefault(b[1], []).append((int(st[k][1]), [float(b[3+3]), float(b[3+7]), float(b[3+11])],
+                                                  [float(b[15+3]), float(b[15+7]), float(b[15+11])], tpos(gt[i]), tpos(gl[i])))
             L = TL = C = TC = 0.0
             jit = []
+            CL = TCL = 0.0
             for v in segs.values():
-                if len(v) < 2: continue
-                med = lambda xs: sorted(xs)[len(xs)//2]
-                s_true_lidar = med([x[3]/x[0] for x in v])
-                C += sum(s_true_lidar*x[0] for x in v); TC += sum(x[2] for x in v)
-                L += sum(x[1] for x in v); TL += sum(x[3] for x in v)
-                r = [x[2]/x[0] for x in v if x[2] > 0]
+                if len(v) < 3: continue
+                steps = [(math.dist(v[k-1][1], v[k][1]), math.dist(v[k-1][2], v[k][2]), math.dist(v[k-1][3], v[k][3]), math.dist(v[k-1][4], v[k][4])) for k in range(1, len(v))]
+                chords = []
+                for k in range(len(v) - 1):
+                    j = k + 1
+                    while v[j][0] - v[k][0] < chord_ns and j + 1 < len(v): j += 1
+                    if v[j][0] - v[k][0] < chord_ns and k > 0: continue
+                    chords.append((math.dist(v[k][1], v[j][1]), math.dist(v[k][2], v[j][2]), math.dist(v[k][4], v[j][4])))
+                rat = [c[2]/c[0] for c in chords if c[0] > 0 and c[2] >= 0.05]
+                if not rat: continue
+                s_true_lidar = med(rat)
+                C += sum(s_true_lidar*x[0] for x in steps); TC += sum(x[2] for x in steps)
+                L += sum(x[1] for x in steps); TL += sum(x[3] for x in steps)
+                CL += sum(c[1] for c in chords); TCL += sum(c[2] for c in chords)
+                r = [x[2]/x[0] for x in steps if x[2] > 0 and x[0] > 0]
                 if len(r) >= 3:
                     m = med(r); jit += [abs(q/m - 1) for q in r]
             if TL > 0: row["lidar_err_pct"] = 100*(L/TL - 1)
+            if TCL > 0: row["lidar_chord_pct"] = 100*(CL/TCL - 1)
             if TC > 0: row["cam_err_pct"] = 100*(C/TC - 1)
             if jit: row["sfm_jitter_pct"] = 100*1.4826*sorted(jit)[len(jit)//2]
 except Exception as e:
@@ -124,13 +138,13 @@ done
 python3 - "$ROWS" <<'PY'
 import json, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
-keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "fwd_cm", "lat_cm", "h_cm", "lroll_deg", "lpitch_deg", "lyaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "sfm_jitter_pct"]
+keys = ["x_cm", "y_cm", "z_cm", "roll_deg", "pitch_deg", "yaw_deg", "fwd_cm", "lat_cm", "h_cm", "lroll_deg", "lpitch_deg", "lyaw_deg", "vo_scale_err_pct", "cam_err_pct", "lidar_err_pct", "lidar_chord_pct", "sfm_jitter_pct"]
 print("\ncamera axes: x lateral, y down, z forward; LiDAR axes: fwd/lat = LiDAR x/y, h = height (LiDAR z), l-roll/pitch/yaw about LiDAR x/y/z")
-print("%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %7s %7s %6s %6s %6s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "fwd cm", "lat cm", "h cm", "lroll", "lpitch", "lyaw", "vo %", "cam %", "lidar %", "jit %", "sources x,y,z / reason"))
+print("%-17s %4s %-13s %7s %7s %7s %6s %6s %6s %7s %7s %7s %6s %6s %6s %7s %7s %7s %7s %7s  %s" % ("preset", "seed", "status", "x cm", "y cm", "z cm", "roll", "pitch", "yaw", "fwd cm", "lat cm", "h cm", "lroll", "lpitch", "lyaw", "vo %", "cam %", "lidar %", "lchord%", "jit %", "sources x,y,z / reason"))
 for r in rows:
     f = lambda k: ("%7.2f" % r[k]) if k in r else "     - "
     g = lambda k: ("%6.2f" % r[k]) if k in r else "    - "
-    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), g("roll_deg"), g("pitch_deg"), g("yaw_deg"), f("fwd_cm"), f("lat_cm"), f("h_cm"), g("lroll_deg"), g("lpitch_deg"), g("lyaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
+    print("%-17s %4d %-13s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s %s  %s" % (r["preset"], r["seed"], r.get("status", "?"), f("x_cm"), f("y_cm"), f("z_cm"), g("roll_deg"), g("pitch_deg"), g("yaw_deg"), f("fwd_cm"), f("lat_cm"), f("h_cm"), g("lroll_deg"), g("lpitch_deg"), g("lyaw_deg"), f("vo_scale_err_pct"), f("cam_err_pct"), f("lidar_err_pct"), f("lidar_chord_pct"), f("sfm_jitter_pct"), r.get("src", r.get("error", "")) + " " + r.get("reason", "")))
 print("\nmedian |error|:")
 groups = sorted(set(r["preset"] for r in rows)) + ["ALL"]
 for g in groups:

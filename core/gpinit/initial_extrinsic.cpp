@@ -3,6 +3,7 @@
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/joint_motion.hpp"
+#include "core/gpinit/keyframe_chords.hpp"
 #include "core/gpinit/wahba.hpp"
 
 #include <Eigen/Dense>
@@ -183,14 +184,13 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   InitialExtrinsic out;
   const int n = static_cast<int>(kfs.size());
   out.plane_kept.assign(n, false);
-  // Motions over chords of one SfM segment: from every keyframe to the first later one at least
-  // motion_chord_s later (0: the next keyframe). Over a single 0.1 s step of a walking robot the
-  // LiDAR odometry's step direction is off by ~18 deg RMS (a gait-periodic error of +-3-5 cm per
-  // step; sim quadruped_forest, `galibr gpdiag` motion split), over >= 0.5 s chords by < 1 deg; the
-  // camera's is within 0.3 deg either way. Every step of a chord must have a usable LiDAR step. A
-  // chord of m steps shares each step with the m - 1 chords around it: its direction and lever-arm
-  // sigmas are inflated by sqrt(m), so that the chords carry about the information of independent
-  // steps (non-overlapping chords instead leave 4-5 rows in a 6 s window: measured, no init).
+  // Motions over chords of one SfM segment (keyframe_chords.hpp, motion_chord_s; 0: the next
+  // keyframe). Over a single 0.1 s step of a walking robot the LiDAR odometry's step direction is
+  // off by ~18 deg RMS, over >= 0.5 s chords by < 1 deg; the camera's is within 0.3 deg either way.
+  // A chord of m steps shares each step with the m - 1 chords around it: its direction and
+  // lever-arm sigmas are inflated by sqrt(m), so that the chords carry about the information of
+  // independent steps (non-overlapping chords instead leave 4-5 rows in a 6 s window: measured, no
+  // init); a whole-run chord shares no step.
   struct Motion {
     RelativeMotion m;
     bool kept = true;
@@ -199,25 +199,16 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     int k = 0;           // index of the chord's first keyframe
   };
   std::vector<Motion> motions;
-  const auto chord_ns = static_cast<std::int64_t>(std::max(cfg.motion_chord_s, 0.0) * 1e9);
-  for (int k = 0; k + 1 < n; ++k) {
-    int j = k + 1;
-    bool usable = kfs[j].segment == kfs[k].segment && kfs[j].lidar_step_ok;
-    while (usable && kfs[j].stamp_ns - kfs[k].stamp_ns < chord_ns && j + 1 < n && kfs[j + 1].segment == kfs[k].segment &&
-           kfs[j + 1].lidar_step_ok)
-      ++j;
-    // A chord cut short by the segment's end or by a degenerate step is not used, except that a run
-    // of usable steps shorter than the chord gives one chord over the whole run (from its first
-    // keyframe): stretches between degenerate scans keep their motion rows.
-    const bool run_start = k == 0 || kfs[k].segment != kfs[k - 1].segment || !kfs[k].lidar_step_ok;
-    const bool short_chord = kfs[j].stamp_ns - kfs[k].stamp_ns < chord_ns;
-    if (!usable || (short_chord && !run_start)) continue;
+  std::vector<ChordKeyframe> chord_keys(kfs.size());
+  for (int k = 0; k < n; ++k) chord_keys[k] = ChordKeyframe{kfs[k].stamp_ns, kfs[k].segment, kfs[k].lidar_step_ok};
+  for (const KeyframeChord& c : keyframe_chords(chord_keys, cfg.motion_chord_s)) {
+    const int k = c.first, j = c.last;
     Motion mo;
     const Isometry3 dl = kfs[k].T_world_lidar.inverse() * kfs[j].T_world_lidar;
     const Isometry3 dc = kfs[k].T_world_camera.inverse() * kfs[j].T_world_camera;
     mo.m = RelativeMotion{dl.linear(), dl.translation(), dc.linear(), dc.translation()};
     if (dl.translation().norm() < cfg.min_step_m || dc.translation().norm() < 1e-6) continue;
-    mo.overlap = short_chord ? 1.0 : std::sqrt(static_cast<double>(j - k));  // a whole run shares no step
+    mo.overlap = c.whole_run ? 1.0 : std::sqrt(static_cast<double>(c.steps()));
     mo.sigma_m = (cfg.step_sigma_m + cfg.step_sigma_rel * dl.translation().norm()) * mo.overlap;
     mo.k = k;
     motions.push_back(mo);

@@ -3,6 +3,7 @@
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/ground_window.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
+#include "core/gpinit/metric_scale.hpp"
 #include "core/gpinit/motion_direction.hpp"
 #include "core/refine/ground_agreement.hpp"
 #include "core/refine/time_offset_confound.hpp"
@@ -74,7 +75,7 @@ struct Calibrator::Impl {
     double d_l = 0;
     std::vector<Vec3> lidar_ground;
     int scale_segment = 0;      // SfM segment, split where a step collapsed
-    double step_ratio = -1;     // LiDAR step / SfM step from the previous keyframe (same segment)
+    double step_ratio = -1;     // LiDAR step / SfM step from the previous keyframe (same segment): collapse check
     // Scans in the LiDAR span of the step from the previous keyframe whose odometry was degenerate
     // along that step's travel (degenerate_along): the step's LiDAR translation is the motion
     // model's there, so it gives no scale and GP-init does not use it (GpKeyframe::lidar_step_ok).
@@ -310,15 +311,20 @@ struct Calibrator::Impl {
     prog.keyframes = static_cast<int>(ready.size());
   }
 
-  // Metric scale of each scale segment: median LiDAR/SfM step ratio (needs two steps).
+  // Metric scale of each scale segment: median LiDAR/SfM ratio over >= scale_chord_s chords
+  // (gpinit/metric_scale.hpp; needs two steps).
   std::map<int, double> segment_scales() const {
-    std::map<int, std::vector<double>> ratios;
-    for (const auto& r : ready)
-      if (r.step_ratio > 0) ratios[r.scale_segment].push_back(r.step_ratio);
-    std::map<int, double> scale;
-    for (auto& [seg, v] : ratios)
-      if (v.size() >= 2) scale[seg] = median_of(v);
-    return scale;
+    std::vector<gpinit::ScaleKeyframe> keys(ready.size());
+    for (std::size_t i = 0; i < ready.size(); ++i) {
+      const ReadyKeyframe& r = ready[i];
+      keys[i].key = gpinit::ChordKeyframe{r.kf.stamp_ns, r.scale_segment, r.degenerate_scans == 0};
+      keys[i].p_lidar = r.T_world_lidar.translation();
+      keys[i].p_camera = r.kf.T_world_camera.translation();
+    }
+    gpinit::MetricScaleConfig mc;
+    mc.chord_s = cfg.pipeline.scale_chord_s;
+    mc.min_chord_m = cfg.initial_extrinsic.min_step_m;
+    return gpinit::segment_scales(keys, mc);
   }
 
   std::vector<CameraTrajectoryPose> trajectory() const {

@@ -33,6 +33,10 @@ struct CalibratorPipelineConfig {
   // that it averages a gait cycle (legged robots step at 1-3 Hz) yet stays local on curved paths.
   double ground_motion_half_span_s = 0.5;
   double collapse_ratio = 0.3;       // SfM step vs LiDAR step: |ratio / median - 1| above = collapse
+  // Metric scale over keyframe chords of at least this duration (s; 0: single keyframe steps): a
+  // walking robot's LiDAR odometry adds +-3-5 cm of gait-periodic error per 0.1 s step, which the
+  // per-step ratio counted as path (sim quadruped_forest: scale +2.6 to +6.5 %).
+  double scale_chord_s = 1.0;
   // A keyframe step whose LiDAR span holds a scan with an unconstrained translation direction within
   // 60 deg of the travel (|cos| >= this) is not used for the scale nor by GP-init: at least half of
   // that direction's drift goes into the step length. Directions further off tilt the step's

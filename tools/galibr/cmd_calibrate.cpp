@@ -81,6 +81,7 @@ struct CalibrateOptions {
   bool no_top_edges = false;
   double gap_shift = -1;
   double motion_chord = -1;
+  double scale_chord = -1;
 };
 
 int run(const CalibrateOptions& o) {
@@ -102,6 +103,7 @@ int run(const CalibrateOptions& o) {
   cfg.refine.use_top_silhouettes = !o.no_top_edges;
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
   if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
+  if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
@@ -219,6 +221,9 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--motion-chord", o->motion_chord,
                       "GP-init: motion rows over keyframe chords of at least this duration (s) "
                       "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
+       app.add_option("--scale-chord", o->scale_chord,
+                      "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
+                      "duration (s) (pipeline.scale_chord_s; < 0 = default, 0 = consecutive keyframes)");
        return [o] { return run(*o); };
      }});
 
