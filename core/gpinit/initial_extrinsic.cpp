@@ -466,6 +466,8 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       jc.min_info = min_info;
       jc.prior_sigma_m = cfg.prior_sigma_m;
       jc.scale_prior_sigma = cfg.scale_prior_sigma;
+      jc.lever_arm_min_turn_rad = cfg.lever_arm_from_turns ? cfg.min_turn_rad : 0.0;
+      jc.unsolved_variance_is_prior = cfg.unsolved_variance_is_prior;
       joint = solve_joint_motion(ji, jc);
       if (joint.ok) {
         R = joint.R_camera_lidar;

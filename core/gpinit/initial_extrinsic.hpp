@@ -92,6 +92,13 @@ struct InitialExtrinsicConfig {
   // held at the alternation's. Off: measured (seventh session) rover_yard h 1.20 / 1.37 / 1.29 / 2.56 /
   // 1.11 cm against 1.13 / 1.39 / 1.34 / 2.62 / 1.24 off; cars mixed (rural seeds 1, 5 better, 2, 4 worse).
   bool joint_ground_rotation = false;
+  // The joint solve decides its lever-arm directions from turns: tilts (roll/pitch wobble of the
+  // motions and of the ground normals) below min_turn_rad are no lever-arm information; unsolved
+  // directions get the prior's variance (JointMotionConfig::lever_arm_min_turn_rad,
+  // unsolved_variance_is_prior). Sim rover_yard: lateral 10.1 / 1.4 / 0.3 / -8.2 / 13.7 cm at sigma
+  // 5.9-8.6 cm -> held at zero (-3.7 / 3.4 / -4.8 / -3.0 / -4.1 cm, sigma 86 cm).
+  bool lever_arm_from_turns = true;
+  bool unsolved_variance_is_prior = true;
 };
 
 struct InitialExtrinsic {

@@ -174,12 +174,34 @@ JointMotionResult solve_joint_motion(const JointMotionInput& in, const JointMoti
   const double f_min = cfg.min_direction_sigma_rad / std::max(min_sigma, 1e-12);
   if (!gauss_newton(Eigen::Matrix4d::Identity().leftCols(nx), true)) return out;
   f = std::max(f_min, f * direction_scale(residuals(in, R, x, f)));
+  // The observability decision's input (lever_arm_min_turn_rad): tilts (rotation and ground normal
+  // components away from the mean LiDAR ground normal) below the threshold removed; rotations about
+  // the normal (turns) kept.
+  JointMotionInput in_turns = in;
+  if (cfg.lever_arm_min_turn_rad > 0) {
+    Vec3 up = Vec3::Zero();
+    for (const auto& p : in.normals) up += p.from.normalized();
+    up.normalize();
+    for (auto& m : in_turns.motions) {
+      Vec3 w = geometry::so3_log(m.motion.R_l);
+      const Vec3 tilt = w - w.dot(up) * up;
+      if (tilt.norm() < cfg.lever_arm_min_turn_rad) w -= tilt;
+      m.motion.R_l = geometry::so3_exp(w);
+    }
+    for (auto& g : in_turns.ground) {
+      const Vec3 n = g.from_points ? g.n_l : Vec3(g.a.head<3>());
+      const double len = n.norm();
+      if (len <= 0 || std::acos(std::clamp(n.dot(up) / len, -1.0, 1.0)) >= cfg.lever_arm_min_turn_rad) continue;
+      if (g.from_points) g.n_l = len * up;
+      else g.a.head<3>() = len * up;
+    }
+  }
   Eigen::Matrix<double, 4, Eigen::Dynamic> Vo;  // observed directions of x (scaled)
   for (int pass = 0; pass < 2; ++pass) {
     {
       const Residuals res = residuals(in, R, x, f);
       const VecX w = huber_weights(res, cfg.huber_k);
-      const MatX J = w.cwiseSqrt().asDiagonal() * jacobian(in, R, x, D, f);
+      const MatX J = w.cwiseSqrt().asDiagonal() * jacobian(in_turns, R, x, D, f);
       const Mat7 H = J.transpose() * J;
       const Mat3 Hrr = H.topLeftCorner<3, 3>();
       Eigen::FullPivLU<Mat3> lu(Hrr);
@@ -222,6 +244,44 @@ JointMotionResult solve_joint_motion(const JointMotionInput& in, const JointMoti
       if (es.eigenvalues()(i) >= cfg.min_info) continue;
       const Vec4 v = es.eigenvectors().col(i);
       H.bottomRightCorner<4, 4>() += v * v.transpose() / prior_variance(v, cfg, L);
+    }
+  }
+  if (cfg.unsolved_variance_is_prior) {
+    // The solved space is t (and s when solved); its directions U outside Vo are held at the prior.
+    // In a basis [rotation, U, rest of x], U's information is replaced by what makes U's marginal the
+    // prior's and leaves the others' marginal covariance = their covariance given U plus the effect
+    // of U's prior through their correlation with U (a yaw the held lever arm can bias keeps that):
+    //   H_UU = H_UR H_RR^-1 H_RU + prior^-1   (R: every other parameter).
+    Mat4 Q = Mat4::Zero();
+    for (int i = 0; i < nx; ++i) Q(i, i) = 1;
+    Q -= Vo * Vo.transpose();
+    Eigen::SelfAdjointEigenSolver<Mat4> eq(Q);
+    std::vector<int> held, rest;
+    for (int i = 0; i < 4; ++i) (eq.eigenvalues()(i) >= 0.5 ? held : rest).push_back(i);
+    if (!held.empty()) {
+      Mat4 E;  // columns: U first, then the rest of x's space
+      int c = 0;
+      for (int i : held) E.col(c++) = eq.eigenvectors().col(i);
+      for (int i : rest) E.col(c++) = eq.eigenvectors().col(i);
+      Mat7 B = Mat7::Identity();
+      B.bottomRightCorner<4, 4>() = E;
+      Mat7 Ht = B.transpose() * H * B;  // order: rotation (3), U (nu), rest (4 - nu)
+      const int nu = static_cast<int>(held.size());
+      std::vector<int> ri = {0, 1, 2};
+      for (int i = 3 + nu; i < 7; ++i) ri.push_back(i);
+      const int nr = static_cast<int>(ri.size());
+      MatX Hrr(nr, nr), Hur(nu, nr);
+      for (int i = 0; i < nr; ++i)
+        for (int j = 0; j < nr; ++j) Hrr(i, j) = Ht(ri[i], ri[j]);
+      for (int i = 0; i < nu; ++i)
+        for (int j = 0; j < nr; ++j) Hur(i, j) = Ht(3 + i, ri[j]);
+      Eigen::FullPivLU<MatX> lur(Hrr);
+      if (!lur.isInvertible()) return out;
+      const MatX Huu = Hur * lur.solve(Hur.transpose());
+      for (int i = 0; i < nu; ++i)
+        for (int j = 0; j < nu; ++j)
+          Ht(3 + i, 3 + j) = Huu(i, j) + (i == j ? 1.0 / prior_variance(E.col(i), cfg, L) : 0.0);
+      H = B * Ht * B.transpose();
     }
   }
   Eigen::FullPivLU<Mat7> luH(H);

@@ -78,6 +78,20 @@ struct JointMotionConfig {
   // direction is not known better than this; noise-free input would otherwise claim any lever arm
   // its rotations excite).
   double min_direction_sigma_rad = 0.0017;  // 0.1 deg
+  // Which directions of the lever arm are solved is decided from turns only: in that decision a
+  // motion's tilt (its rotation's component away from the mean LiDAR ground normal) below this is
+  // no rotation, and a ground row's normal within this of the mean is the mean (0: off). A planar
+  // turn moves the chord's direction with the forward lever arm (x turn) but hardly with the lateral
+  // one (on a circular arc not at all: it changes only the chord's length, which the estimate does
+  // not use; only changes of curvature within a chord turn its direction), and every ground
+  // row sees the lever arm along one normal; the lateral lever arm then reached the solve only
+  // through the roll wobble of a legged robot's gait or of rough terrain (0.4-2 deg RMS over 1 s
+  // chords on sim quadruped_forest / rover_yard): millimetres against the odometry's and the
+  // planes' own errors (lateral 6-14 cm off at sigma 3-8 cm).
+  double lever_arm_min_turn_rad = 0;
+  // A direction of t that is not solved (held at the prior) gets the prior's variance, not the
+  // information of the rows the estimate does not use (step lengths) or whose rotation is no turn.
+  bool unsolved_variance_is_prior = false;
   int iterations = 10;
 };
 

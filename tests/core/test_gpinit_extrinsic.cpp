@@ -156,6 +156,33 @@ TEST(GpinitInitialExtrinsic, TurnsMakeTheLeverArmObservable) {
   for (int i = 0; i < 3; ++i) EXPECT_LT(r.sigma[i], 0.1) << i;
 }
 
+TEST(GpinitInitialExtrinsic, WobbleWithoutTurnsLeavesTheHorizontalLeverArmAtThePrior) {
+  // Straight, with 1 deg of roll/pitch wobble (a legged robot's gait, rough ground): the wobble's
+  // rotations move the camera by wobble x lever arm (millimetres). On real odometry that is the
+  // size of its own error (sim quadruped_forest / rover_yard: lateral 6-14 cm off at sigma 3-8 cm),
+  // so the lever arm is taken from turns only: the horizontal axes are held at zero with the
+  // prior's sigma, the error inside it. The old rule took the wobble as lever-arm information.
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(4);
+  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 0, 1.0);
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  EXPECT_EQ(r.translation_source[1], "ground");
+  EXPECT_LT(std::abs(e.translation.y()), 0.02);
+  for (int i : {0, 2}) {
+    EXPECT_EQ(r.translation_source[i], "none") << i;
+    EXPECT_GT(r.sigma[i], 0.3) << i;
+    EXPECT_LT(std::abs(e.translation(i)), r.sigma[i]) << i;
+  }
+  InitialExtrinsicConfig wobble;
+  wobble.lever_arm_from_turns = false;
+  wobble.unsolved_variance_is_prior = false;
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, wobble);
+  ASSERT_TRUE(r0.ok) << r0.reason;
+  EXPECT_TRUE(r0.translation_source[0] != "none" || r0.translation_source[2] != "none");
+}
+
 TEST(GpinitInitialExtrinsic, NoCameraPlanesIsReported) {
   const Isometry3 T_c_l = make_T_camera_lidar(Vec3(0, 0, 0), Vec3(0.2, 0, -0.2));
   std::mt19937 rng(9);

@@ -82,6 +82,8 @@ struct CalibrateOptions {
   double gap_shift = -1;
   double motion_chord = -1;
   double scale_chord = -1;
+  bool lever_arm_from_wobble = false;
+  bool unsolved_sigma_from_data = false;
 };
 
 int run(const CalibrateOptions& o) {
@@ -104,6 +106,8 @@ int run(const CalibrateOptions& o) {
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
   if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
+  if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
+  if (o.unsolved_sigma_from_data) cfg.initial_extrinsic.unsolved_variance_is_prior = false;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   const std::size_t ns = seq->info().lidar_count;
@@ -224,6 +228,12 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
                       "duration (s) (pipeline.scale_chord_s; < 0 = default, 0 = consecutive keyframes)");
+       app.add_flag("--lever-arm-from-wobble", o->lever_arm_from_wobble,
+                    "GP-init diagnostic: lever-arm directions solved from every rotation, gait/terrain wobble "
+                    "included (initial_extrinsic.lever_arm_from_turns = false)");
+       app.add_flag("--unsolved-sigma-from-data", o->unsolved_sigma_from_data,
+                    "GP-init diagnostic: unsolved lever-arm directions keep the data's information in their sigma "
+                    "(initial_extrinsic.unsolved_variance_is_prior = false)");
        return [o] { return run(*o); };
      }});
 
