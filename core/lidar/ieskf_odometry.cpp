@@ -171,7 +171,8 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
   const int k = std::clamp(config_.plane_neighbours, 3, 8);
   const double nd = config_.neighbour_max_dist > 0 ? config_.neighbour_max_dist : 2.0 * voxel_;
   const float max_d2 = static_cast<float>(nd * nd);
-  const float plane_err = static_cast<float>(config_.plane_max_error);
+  const float plane_err = static_cast<float>(
+      config_.plane_max_error_per_voxel > 0 ? config_.plane_max_error_per_voxel * voxel_ : config_.plane_max_error);
   const float min_span = static_cast<float>(config_.plane_min_line_span * line_spacing_);
   Eigen::Vector3f nb[8];
   float nd2[8];

@@ -43,17 +43,20 @@ struct OdometryConfig {
   int max_points_per_voxel = 10;         // map voxel cap
   std::size_t map_capacity = 100000;     // map voxels (LRU eviction beyond)
   // Association and residuals.
-  // k nearest map points for a plane, every one within plane_max_error of it. With 5 and 0.1 m, a
+  // k nearest map points for a plane, every one within the plane error gate of it. With 5 and 0.1 m, a
   // support on rough ground (sim quadruped_rough: the terrain is 6-7 cm RMS off its best plane within
   // 2 m) spans ~0.3 m and passes with a bump in it; its plane is the bump's tangent, which moves with
   // the sensor. The per-scan pose then oscillates at the gait period with a growing amplitude (step
-  // error RMS 8-17 cm and 1.5-2.4 deg on 6-7 cm steps, with or without deskew). 8 and 0.05 m remove
-  // it (1-3 cm, 0.1-0.35 deg; rough drift 3.6-5.5 -> 0.08-0.92 %) but are opt-in: they flag 2-14 of 60
-  // car_rural scans degenerate (window holding 23-25 instead of 44-49 on two seeds) and move KITTI's
-  // forward run 7 cm sideways (LidarOdometryKitti.ForwardAndBackwardPlaybackAgree: 11.4 cm > 8 cm).
-  // README "LiDAR GP-init", session 8.
-  int plane_neighbours = 5;
-  double plane_max_error = 0.1;      // m
+  // error RMS 8-17 cm and 1.5-2.4 deg on 6-7 cm steps, with or without deskew). 8 neighbours within
+  // 0.05 m remove it there (voxel 0.28 m). A fixed 0.05 m is too tight for the larger supports of a
+  // car-scale map (voxel 0.5-0.7 m, supports ~1-1.5 m): car_rural scans lose supports until they are
+  // flagged degenerate, and on KITTI the fewer, more one-sided residuals let the within-scan
+  // deskew-twist feedback grow into a period-2 oscillation while the car stands (y +-7 cm). So the
+  // gate scales with the support size: plane_max_error_per_voxel x voxel (a flatness ratio; 0.18 x
+  // 0.28 m = 0.05 m on quadruped_rough). README "LiDAR GP-init", sessions 8-9.
+  int plane_neighbours = 8;
+  double plane_max_error_per_voxel = 0.18;  // x voxel_size; 0 = the absolute plane_max_error
+  double plane_max_error = 0.1;             // m, used when plane_max_error_per_voxel is 0
   // A plane's neighbours must span at least this fraction of the sensor's scan-line spacing in
   // elevation (seen from the sensor). Points of one scan line lie in its cone: on a crease (wall
   // corner, wall base) or a curved surface (trunk, rock, rough ground at grazing incidence) their PCA

@@ -1,8 +1,9 @@
 // LiDAR odometry on the simulator's rough terrain under a trot (sim quadruped_rough): the per-scan
-// steps must follow the true motion with 8-point plane supports within 0.05 m (opt-in). With the
-// defaults, 5-point supports and a 0.1 m plane gate, the supports on this ground (6-7 cm RMS off its
-// best plane within 2 m) pass with a bump in them and the pose oscillates at the gait period with a
-// growing amplitude (README "LiDAR GP-init", session 8).
+// steps must follow the true motion with the default plane supports (8 points within 0.18 x the map
+// voxel, 0.05 m at this preset's 0.28 m voxel). With 5-point supports and a 0.1 m plane gate (the
+// defaults before session 9), the supports on this ground (6-7 cm RMS off its best plane within 2 m)
+// pass with a bump in them and the pose oscillates at the gait period with a growing amplitude
+// (README "LiDAR GP-init", sessions 8-9).
 #include "core/geometry/se3.hpp"
 #include "core/lidar/ieskf_odometry.hpp"
 #include "core/sim/lidar.hpp"
@@ -45,10 +46,7 @@ LidarScan to_scan(const sim::Scenario& s, std::size_t k) {
 TEST(LidarOdometryRough, StepsFollowTheTruthUnderATrotOnRoughGround) {
   // A seed the session-8 sweep (seeds 1-5) did not use.
   const auto s = sim::make_scenario(sim::make_preset("quadruped_rough"), 7, 40);
-  lidar::OdometryConfig config;  // the opt-in supports (the defaults, 5 within 0.1 m, oscillate here)
-  config.plane_neighbours = 8;
-  config.plane_max_error = 0.05;
-  lidar::IeskfOdometry odo(config);
+  lidar::IeskfOdometry odo;  // the defaults (5 points within 0.1 m oscillate here)
   const std::int64_t half = (s->scan_stamps_ns[1] - s->scan_stamps_ns[0]) / 2;
   std::vector<Isometry3> est, truth;
   for (std::size_t k = 0; k < s->scan_stamps_ns.size(); ++k) {
@@ -70,9 +68,9 @@ TEST(LidarOdometryRough, StepsFollowTheTruthUnderATrotOnRoughGround) {
   }
   const double step_rms_cm = 100 * std::sqrt(t2 / n);
   const double rot_rms_deg = geometry::rad2deg(std::sqrt(r2 / n));
-  // Measured with k = 8, 0.05 m: 2.74 cm, 0.29 deg, path ratio 1.15 (the per-step
-  // jitter adds length). With k = 5, 0.1 m (the same scans through the KITTI writer): 17.8 cm,
-  // 2.69 deg, path ratio 2.78.
+  // Measured with the defaults (k = 8, 0.18 x voxel): see the printed line; with k = 8 and an absolute
+  // 0.05 m: 2.74 cm, 0.29 deg, path ratio 1.15 (the per-step jitter adds length). With k = 5, 0.1 m
+  // (the same scans through the KITTI writer): 17.8 cm, 2.69 deg, path ratio 2.78.
   EXPECT_LT(step_rms_cm, 4.0);
   EXPECT_LT(rot_rms_deg, 0.5);
   EXPECT_LT(est_path / true_path, 1.3);

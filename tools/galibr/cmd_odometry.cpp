@@ -28,6 +28,7 @@ struct OdometryArgs {
   double line_span = lidar::OdometryConfig{}.plane_min_line_span;
   int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
   double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
+  double plane_max_error_per_voxel = lidar::OdometryConfig{}.plane_max_error_per_voxel;
   double rate = 10.0;
   bool quiet = false;
   bool no_deskew = false;
@@ -45,6 +46,7 @@ int run_odometry(const OdometryArgs& a) {
   cfg.plane_min_line_span = a.line_span;
   cfg.plane_neighbours = a.plane_neighbours;
   cfg.plane_max_error = a.plane_max_error;
+  cfg.plane_max_error_per_voxel = a.plane_max_error_per_voxel;
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
@@ -110,7 +112,11 @@ static const bool registered = register_command({
                      "k nearest map points per plane (diagnostic: OdometryConfig::plane_neighbours)")
           ->check(CLI::Range(3, 8));
       app.add_option("--plane-max-error", a->plane_max_error,
-                     "m, every neighbour this close to its plane (diagnostic: OdometryConfig::plane_max_error)");
+                     "m, every neighbour this close to its plane when --plane-max-error-per-voxel is 0 "
+                     "(diagnostic: OdometryConfig::plane_max_error)");
+      app.add_option("--plane-max-error-per-voxel", a->plane_max_error_per_voxel,
+                     "plane error gate as a fraction of the map voxel (0 = the absolute --plane-max-error; "
+                     "OdometryConfig::plane_max_error_per_voxel)");
       app.add_option("--line-span", a->line_span,
                      "plane supports must span this fraction of the scan-line spacing (0 = off, "
                      "OdometryConfig::plane_min_line_span)")
