@@ -132,10 +132,10 @@ TEST(LidarOdometry, WideFovLowSensorHoldsPitch) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.01 * dist + 0.05);  // 0.01 deg/m + 0.05 deg
 }
 
-// DISABLED: fails on this synthetic gait (2 deg / 2 Hz wobble, 0.5 m high sensor) - open issue, see
-// README "LiDAR GP-init". Since the update converges (adaptive robust scale, 20 iterations) the
-// translation passes; the end rotation is 0.43 deg against 0.2 (was 0.59 m and 1.67 deg).
-TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
+// Low sensor on a synthetic gait (2 deg / 2 Hz wobble): end translation and rotation. DISABLED until
+// session 9: with 5-point supports within 0.1 m (the defaults before) the end rotation is 0.40 deg
+// against 0.2 (end 1.44 cm); with the defaults (8 within 0.18 x voxel) 0.173 deg, 2.85 cm.
+TEST(LidarOdometry, GaitWobbleQuadruped) {
   // Low sensor (0.5 m), walking 0.8 m/s with 2 Hz bobbing (2 cm) and 2 deg roll/pitch wobble.
   const test::Scene scene = test::make_yard_scene(5);
   const test::SpinningLidar lidar = wide_fov_lidar();
@@ -143,8 +143,10 @@ TEST(LidarOdometry, DISABLED_GaitWobbleQuadruped) {
   const OdoRun run = run_synthetic(scene, lidar, pose, 50, {});
   const Isometry3 err = run.truth.back().inverse() * run.est.back();
   const double dist = run.truth.back().translation().norm();
+  const double rot_deg = rad2deg(Eigen::AngleAxisd(err.linear()).angle());
   EXPECT_LT(err.translation().norm(), 0.01 * dist + 0.01);
-  EXPECT_LT(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 0.2);
+  EXPECT_LT(rot_deg, 0.2);
+  std::printf("gait wobble, %.2f m: end error %.2f cm, %.3f deg\n", dist, 100 * err.translation().norm(), rot_deg);
 }
 
 // The same gait: the iterated update must converge on (almost) every scan and hold the translation.
