@@ -262,12 +262,10 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
         }
       } else if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
         e.spacing_px = score_[k] - score2_[k];
-        if (!c.gap_shift_sides_only || std::abs(nrm.y()) <= 0.70710678f) {
-          const float shift = std::min(static_cast<float>(c.max_bias_correction_px),
-                                       static_cast<float>(c.gap_shift_fraction) * e.spacing_px);
-          q.x() += shift * nrm.x() * q.z() / fx;
-          q.y() += shift * nrm.y() * q.z() / fy;
-        }
+        const float shift = std::min(static_cast<float>(c.max_bias_correction_px),
+                                     static_cast<float>(c.gap_shift_fraction) * e.spacing_px);
+        q.x() += shift * nrm.x() * q.z() / fx;
+        q.y() += shift * nrm.y() * q.z() / fy;
       }
       e.p_lidar = R.transpose() * (q - t);
       e.pixel = Eigen::Vector2f(fx * q.x() / q.z() + cx, fy * q.y() / q.z() + cy);

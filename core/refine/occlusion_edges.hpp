@@ -50,15 +50,6 @@ struct OcclusionEdgeConfig {
   // gap for a regular lattice, the whole gap for uniformly scattered samples.
   double gap_shift_fraction = 0.0;
   double gap_distinct_px = 0.25;
-  // The shift applies only to side silhouettes (image normal within 45 deg of horizontal) unless
-  // false. There the LiDAR column sampling is the measured bias (points 0.35-1.5 px inside the true
-  // edge, ELSED within 0.3 px), and the left and right sides of an object widen together, which
-  // cancels in the lateral position and has no component along the camera's height. On object tops
-  // the gap is the ring spacing (up to the 4 px cap) while the points sit on their segments within
-  // ~0.6 px (simulated rover_yard), and the tops outnumber the ground-touching bottoms: shifted with
-  // the sides they moved KITTI's forward error from 3.1 to 6.1 cm, sides only 3.4 cm (README "Edge
-  // refinement", ninth session).
-  bool gap_shift_sides_only = true;
 };
 
 struct OcclusionEdgePoint {

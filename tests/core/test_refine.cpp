@@ -231,56 +231,6 @@ TEST(OcclusionEdges, SamplingGapShiftMovesSparseSilhouettesOntoTheTrueEdge) {
   EXPECT_LT(std::abs(off1), 0.5 * std::abs(off0));
 }
 
-// The sampling-gap shift moves only the side silhouettes (ninth session): on object tops the gap is
-// the ring spacing (5.3 px here, shifted up to the 4 px cap), and a shift of the tops alone (the
-// bottoms touch the ground) moves the camera's height. Box tops must stay where they were sampled,
-// the sides must still move out.
-TEST(OcclusionEdges, SamplingGapShiftLeavesObjectTopsInPlace) {
-  const CameraIntrinsics K = test_camera();
-  const Isometry3 T = Isometry3::Identity();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Eigen::Vector3f> pts;
-  const double half = 500.0 / 6.0;
-  for (int scan = 0; scan < 3; ++scan) {
-    const double pu = 2.2 * u(rng), pv = 5.3 * u(rng);
-    for (double pv_ = pv; pv_ < 480; pv_ += 5.3)
-      for (double pu_ = pu; pu_ < 640; pu_ += 2.2) {
-        const double x = (pu_ - K.cx) / K.fx, y = (pv_ - K.cy) / K.fy;
-        const bool box = std::abs(pu_ - K.cx) < half && std::abs(pv_ - K.cy) < half;
-        const float z = box ? 6.0f : 20.0f;
-        pts.emplace_back(static_cast<float>(z * x), static_cast<float>(z * y), z);
-      }
-  }
-  // mean offset outward (+) from the true box edge of the top and of the side silhouettes
-  auto offsets = [&](double fraction, double* top, double* side) {
-    OcclusionEdgeConfig cfg;
-    cfg.gap_shift_fraction = fraction;
-    OcclusionEdgeExtractor ex(cfg);
-    std::vector<OcclusionEdgePoint> edges;
-    ex.extract(K, pts, T, edges);
-    EXPECT_GT(ex.last_cell_px(), cfg.max_bias_cell_px) << "the walk-based correction would apply instead";
-    double st = 0, ss = 0;
-    int nt = 0, ns = 0;
-    for (const auto& e : edges) {
-      if (e.depth > 7) continue;
-      const double du = std::abs(e.pixel.x() - K.cx), dv = std::abs(e.pixel.y() - K.cy);
-      if (e.normal.y() < -0.9 && du < half - 10) { st += (K.cy - e.pixel.y()) - half; ++nt; }
-      if (std::abs(e.normal.x()) > 0.9 && dv < half - 10) { ss += du - half; ++ns; }
-    }
-    EXPECT_GT(nt, 20);
-    EXPECT_GT(ns, 20);
-    *top = nt > 0 ? st / nt : 0.0;
-    *side = ns > 0 ? ss / ns : 0.0;
-  };
-  double top0 = 0, side0 = 0, top1 = 0, side1 = 0;
-  offsets(0.0, &top0, &side0);
-  offsets(1.0, &top1, &side1);
-  std::printf("[gap shift, sides only] top %+.2f -> %+.2f px, side %+.2f -> %+.2f px\n", top0, top1, side0, side1);
-  EXPECT_NEAR(top1, top0, 0.05) << "the tops moved";
-  EXPECT_GT(side1 - side0, 0.5) << "the sides did not move out";
-}
-
 TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T_true = truth_extrinsic();

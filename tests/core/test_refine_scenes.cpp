@@ -318,16 +318,15 @@ namespace {
 // image segment lies relative to the true silhouette (the image side). Both signed towards the
 // background (negative: inside the object).
 struct CauseStats {
-  double lidar = 0, image = 0, lidar2 = 0, gap = 0;
+  double lidar = 0, image = 0, lidar2 = 0;
   int n = 0;
-  void add(double l, double i, double g) { lidar += l; image += i; lidar2 += l * l; gap += g; ++n; }
+  void add(double l, double i) { lidar += l; image += i; lidar2 += l * l; ++n; }
 };
 void silhouette_offsets_by_cause(const sim::Scenario& sc, const std::vector<refine::RefineKeyframe>& kfs,
                                  const char* preset, int seed) {
   const CameraIntrinsics& K = sc.camera.intrinsics;
   refine::RefineConfig cfg;
   if (const char* g = std::getenv("GALIBR_REFINE_DIAG_GAP")) cfg.occlusion.gap_shift_fraction = std::atof(g);
-  if (std::getenv("GALIBR_REFINE_DIAG_GAP_ALL") != nullptr) cfg.occlusion.gap_shift_sides_only = false;
   refine::ElsedDetector elsed(cfg.elsed, K.width, K.height);
   refine::OcclusionEdgeExtractor ex(cfg.occlusion);
   std::vector<refine::OcclusionEdgePoint> edges;
@@ -377,7 +376,7 @@ void silhouette_offsets_by_cause(const sim::Scenario& sc, const std::vector<refi
       const int side = nb.y() < -0.7 ? 0 : nb.y() > 0.7 ? 1 : nb.x() < -0.7 ? 2 : nb.x() > 0.7 ? 3 : -1;
       if (side < 0) continue;
       const int bin = z0 < 10 ? 0 : z0 < 20 ? 1 : 2;
-      st[side][bin].add(lidar_off, lidar_off - best_d, e.spacing_px);  // image segment's offset from the true edge
+      st[side][bin].add(lidar_off, lidar_off - best_d);  // image segment's offset from the true edge
     }
   }
   const char* names[4] = {"top", "bottom", "left", "right"};
@@ -389,8 +388,8 @@ void silhouette_offsets_by_cause(const sim::Scenario& sc, const std::vector<refi
       const CauseStats& c = st[s][b];
       if (c.n < 10) continue;
       const double ml = c.lidar / c.n;
-      std::printf("[cause %s %d] %-6s %-6s n %5d  lidar-vs-true %+.2f px (rms %.2f)  segment-vs-true %+.2f px  gap %.2f px\n",
-                  preset, seed, names[s], bins[b], c.n, ml, std::sqrt(c.lidar2 / c.n), c.image / c.n, c.gap / c.n);
+      std::printf("[cause %s %d] %-6s %-6s n %5d  lidar-vs-true %+.2f px (rms %.2f)  segment-vs-true %+.2f px\n",
+                  preset, seed, names[s], bins[b], c.n, ml, std::sqrt(c.lidar2 / c.n), c.image / c.n);
     }
 }
 }  // namespace

@@ -80,7 +80,6 @@ struct CalibrateOptions {
   double refine_accumulate = 0;
   bool no_top_edges = false;
   double gap_shift = -1;
-  bool gap_shift_all_sides = false;
   double motion_chord = -1;
 };
 
@@ -102,7 +101,6 @@ int run(const CalibrateOptions& o) {
   if (o.refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = o.refine_accumulate;
   cfg.refine.use_top_silhouettes = !o.no_top_edges;
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
-  if (o.gap_shift_all_sides) cfg.refine.occlusion.gap_shift_sides_only = false;
   if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
@@ -218,9 +216,6 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--refine-gap-shift", o->gap_shift,
                       "Refinement: move each occlusion edge point outward by this fraction of the local sampling "
                       "gap (OcclusionEdgeConfig::gap_shift_fraction; negative = default)");
-       app.add_flag("--refine-gap-shift-all-sides", o->gap_shift_all_sides,
-                    "Refinement: apply --refine-gap-shift to object tops and bottoms too, not only to the "
-                    "left / right silhouettes (OcclusionEdgeConfig::gap_shift_sides_only = false)");
        app.add_option("--motion-chord", o->motion_chord,
                       "GP-init: motion rows over keyframe chords of at least this duration (s) "
                       "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
