@@ -22,11 +22,7 @@ cv::Mat read_image_file(const std::filesystem::path& path) {
     throw InputError(path.string(), (png == PngDecodeStatus::kCorrupt ? "damaged PNG: " : "unsupported PNG: ") + why);
   }
   if (has_jpeg_signature(data, bytes.size())) {
-    bool gray = false;
-    if (jpeg_is_gray(data, bytes.size(), gray) &&
-        decode_jpeg(data, bytes.size(), gray ? JpegColour::kGray : JpegColour::kBgr, img, &why))
-      return img;
-    if (why.empty()) decode_jpeg(data, bytes.size(), JpegColour::kGray, img, &why);
+    if (decode_jpeg(data, bytes.size(), JpegColour::kAsFile, img, &why)) return img;
     throw InputError(path.string(), "damaged JPEG: " + why);
   }
   throw InputError(path.string(), "unreadable image (not a PNG or JPEG file: no PNG signature or JPEG start-of-image marker)");

@@ -25,13 +25,13 @@ void on_error(j_common_ptr cinfo) {
   std::longjmp(err->jump, 1);
 }
 
-void on_message(j_common_ptr, int) {}
+void on_message(j_common_ptr, int) {}  // warnings (e.g. "premature end of data") are not printed
 
-constexpr unsigned kMaxSide = 1u << 15;  // as the PNG decoder: no camera image is larger  // warnings (e.g. "premature end of data") are not printed
+constexpr unsigned kMaxSide = 1u << 15;  // as the PNG decoder: no camera image is larger
 
 // The decode itself, with no C++ object that has a destructor alive across setjmp/longjmp.
 bool decode(jpeg_decompress_struct& cinfo, ErrorManager& err, const std::uint8_t* data, std::size_t size,
-            JpegColour colour, cv::Mat& image, bool header_only, bool* gray_file) {
+            JpegColour colour, cv::Mat& image) {
   if (setjmp(err.jump)) return false;
   jpeg_create_decompress(&cinfo);
   jpeg_mem_src(&cinfo, data, static_cast<unsigned long>(size));
@@ -44,11 +44,10 @@ bool decode(jpeg_decompress_struct& cinfo, ErrorManager& err, const std::uint8_t
                   static_cast<unsigned>(cinfo.image_width), static_cast<unsigned>(cinfo.image_height), kMaxSide);
     return false;
   }
-  if (gray_file) *gray_file = cinfo.num_components == 1;
-  if (header_only) return true;
-  cinfo.out_color_space = colour == JpegColour::kGray ? JCS_GRAYSCALE : JCS_EXT_BGR;
+  const bool gray = colour == JpegColour::kGray || (colour == JpegColour::kAsFile && cinfo.num_components == 1);
+  cinfo.out_color_space = gray ? JCS_GRAYSCALE : JCS_EXT_BGR;
   jpeg_start_decompress(&cinfo);
-  const int type = colour == JpegColour::kGray ? CV_8UC1 : CV_8UC3;
+  const int type = gray ? CV_8UC1 : CV_8UC3;
   image.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), type);
   while (cinfo.output_scanline < cinfo.output_height) {
     JSAMPROW row = image.ptr<std::uint8_t>(static_cast<int>(cinfo.output_scanline));
@@ -58,8 +57,13 @@ bool decode(jpeg_decompress_struct& cinfo, ErrorManager& err, const std::uint8_t
   return true;
 }
 
-bool run(const std::uint8_t* data, std::size_t size, JpegColour colour, cv::Mat& image, bool header_only,
-         bool* gray_file, std::string* why) {
+}  // namespace
+
+bool has_jpeg_signature(const std::uint8_t* data, std::size_t size) {
+  return size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF;
+}
+
+bool decode_jpeg(const std::uint8_t* data, std::size_t size, JpegColour colour, cv::Mat& image, std::string* why) {
   if (!has_jpeg_signature(data, size)) {
     if (why) *why = "no JPEG start-of-image marker (expected FF D8 FF)";
     return false;
@@ -70,25 +74,10 @@ bool run(const std::uint8_t* data, std::size_t size, JpegColour colour, cv::Mat&
   err.pub.error_exit = on_error;
   err.pub.emit_message = on_message;
   err.message[0] = '\0';
-  const bool ok = decode(cinfo, err, data, size, colour, image, header_only, gray_file);
+  const bool ok = decode(cinfo, err, data, size, colour, image);
   jpeg_destroy_decompress(&cinfo);
   if (!ok && why) *why = err.message;
   return ok;
-}
-
-}  // namespace
-
-bool has_jpeg_signature(const std::uint8_t* data, std::size_t size) {
-  return size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF;
-}
-
-bool decode_jpeg(const std::uint8_t* data, std::size_t size, JpegColour colour, cv::Mat& image, std::string* why) {
-  return run(data, size, colour, image, false, nullptr, why);
-}
-
-bool jpeg_is_gray(const std::uint8_t* data, std::size_t size, bool& gray) {
-  cv::Mat unused;
-  return run(data, size, JpegColour::kGray, unused, true, &gray, nullptr);
 }
 
 }  // namespace galibr::drivers

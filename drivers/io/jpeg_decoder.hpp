@@ -17,18 +17,18 @@
 
 namespace galibr::drivers {
 
-enum class JpegColour { kGray, kBgr };
+enum class JpegColour {
+  kGray,    // CV_8UC1 (a colour JPEG gives its luma)
+  kBgr,     // CV_8UC3 (a gray JPEG gives its gray replicated)
+  kAsFile,  // the file's own: kGray for one-component JPEGs, else kBgr
+};
 
 // True when the bytes start with a JPEG start-of-image marker (FF D8 FF).
 bool has_jpeg_signature(const std::uint8_t* data, std::size_t size);
 
-// Decodes `size` bytes at `data` into `image` (CV_8UC1 for kGray, CV_8UC3 BGR for kBgr; a colour
-// JPEG asked for kGray gives its luma, a gray JPEG asked for kBgr its gray replicated). `image` is
-// reused when its size and type already match. Returns false, with `why` saying what libjpeg found,
+// Decodes `size` bytes at `data` into `image` in the asked colour. `image` is reused when its size
+// and type already match. Returns false, with `why` saying what libjpeg found,
 // when the bytes are not a decodable baseline/progressive JPEG. Never throws for bad input.
 bool decode_jpeg(const std::uint8_t* data, std::size_t size, JpegColour colour, cv::Mat& image, std::string* why);
-
-// The colour the file itself holds (gray for one-component JPEGs, else BGR); false when no header.
-bool jpeg_is_gray(const std::uint8_t* data, std::size_t size, bool& gray);
 
 }  // namespace galibr::drivers

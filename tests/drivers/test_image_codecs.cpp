@@ -138,9 +138,9 @@ TEST(JpegDecoder, GivesOpenCvsPixels) {
     ASSERT_TRUE(dr::decode_jpeg(jpeg.data(), jpeg.size(), dr::JpegColour::kBgr, bgr, &why)) << why;
     EXPECT_TRUE(same_pixels(gray, cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE))) << "type " << type;
     EXPECT_TRUE(same_pixels(bgr, cv::imdecode(jpeg, cv::IMREAD_COLOR))) << "type " << type;
-    bool is_gray = false;
-    ASSERT_TRUE(dr::jpeg_is_gray(jpeg.data(), jpeg.size(), is_gray));
-    EXPECT_EQ(is_gray, type == CV_8UC1);
+    cv::Mat own;
+    ASSERT_TRUE(dr::decode_jpeg(jpeg.data(), jpeg.size(), dr::JpegColour::kAsFile, own, &why)) << why;
+    EXPECT_TRUE(same_pixels(own, type == CV_8UC1 ? gray : bgr));
     // read_image_file keeps the file's own colour.
     const auto path = galibr::test::temp_dir("jpeg_read") / "frame.jpg";
     write_bytes(path, jpeg);
