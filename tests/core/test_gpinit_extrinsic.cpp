@@ -50,6 +50,19 @@ std::vector<GpKeyframe> synthetic_drive(const Isometry3& T_c_l, double yaw_rate,
   return out;
 }
 
+// The straight drive (40 keyframes, no turns) of the straight-drive tests: `wrong_planes` camera
+// planes on a vehicle side, `wobble_deg` of roll/pitch wobble.
+struct StraightDrive {
+  Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
+  std::vector<GpKeyframe> keyframes;
+};
+StraightDrive straight_drive(int wrong_planes, double wobble_deg) {
+  StraightDrive d;
+  std::mt19937 rng(4);
+  d.keyframes = synthetic_drive(d.T_c_l, 0.0, 40, rng, 0.006, wrong_planes, wobble_deg);
+  return d;
+}
+
 }  // namespace
 
 TEST(GpinitWahba, RecoversKnownRotationWithCovariance) {
@@ -123,14 +136,12 @@ TEST(GpinitInitialExtrinsic, CombineGroundPosesRecoversHeightRollPitch) {
 }
 
 TEST(GpinitInitialExtrinsic, StraightDriveRotationAndHeightWithLargeHorizontalSigma) {
-  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
-  std::mt19937 rng(4);
   // No roll/pitch jitter: with 1 deg of it and a noise-free camera the joint rotation + lever-arm
   // solve observes the lever arm through the jitter's rotations (correctly), which is not this case.
-  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 4, 0.0);
-  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  const StraightDrive d = straight_drive(4, 0.0);
+  const InitialExtrinsic r = solve_initial_extrinsic(d.keyframes);
   ASSERT_TRUE(r.ok) << r.reason;
-  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
   EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5);
   EXPECT_GE(r.planes_rejected, 4);  // the vehicle-side planes
   // Height: the camera-y axis (down) carries the ground constraint.
@@ -162,12 +173,10 @@ TEST(GpinitInitialExtrinsic, WobbleWithoutTurnsLeavesTheHorizontalLeverArmAtTheP
   // size of its own error (sim quadruped_forest / rover_yard: lateral 6-14 cm off at sigma 3-8 cm),
   // so the lever arm is taken from turns only: the horizontal axes are held at zero with the
   // prior's sigma, the error inside it. The old rule took the wobble as lever-arm information.
-  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(1.5, -2, 2.5), Vec3(0.3, -0.08, -0.25));
-  std::mt19937 rng(4);
-  const auto kfs = synthetic_drive(T_c_l, 0.0, 40, rng, 0.006, 0, 1.0);
-  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  const StraightDrive d = straight_drive(0, 1.0);
+  const InitialExtrinsic r = solve_initial_extrinsic(d.keyframes);
   ASSERT_TRUE(r.ok) << r.reason;
-  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_c_l);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
   EXPECT_EQ(r.translation_source[1], "ground");
   EXPECT_LT(std::abs(e.translation.y()), 0.02);
   for (int i : {0, 2}) {
@@ -178,7 +187,7 @@ TEST(GpinitInitialExtrinsic, WobbleWithoutTurnsLeavesTheHorizontalLeverArmAtTheP
   InitialExtrinsicConfig wobble;
   wobble.lever_arm_from_turns = false;
   wobble.unsolved_variance_is_prior = false;
-  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, wobble);
+  const InitialExtrinsic r0 = solve_initial_extrinsic(d.keyframes, wobble);
   ASSERT_TRUE(r0.ok) << r0.reason;
   EXPECT_TRUE(r0.translation_source[0] != "none" || r0.translation_source[2] != "none");
 }
