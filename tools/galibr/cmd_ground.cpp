@@ -6,6 +6,7 @@
 #include "drivers/dataset.hpp"
 #include "drivers/truth.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/plane_support_options.hpp"
 #include "tools/galibr/lib/lidar_eval.hpp"
 #include "tools/galibr/lib/ply_writer.hpp"
 
@@ -33,10 +34,7 @@ struct GroundArgs {
   std::string truth;
   int max_scans = -1;
   double rate = 10.0;
-  double line_span = lidar::OdometryConfig{}.plane_min_line_span;
-  int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
-  double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
-  double plane_max_error_per_voxel = lidar::OdometryConfig{}.plane_max_error_per_voxel;
+  PlaneSupportOptions plane_support;
   bool quiet = false;
 };
 
@@ -65,10 +63,7 @@ int run_ground(const GroundArgs& a) {
   std::size_t n = seq->info().lidar_count;
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   gpinit::LidarFrontendConfig fcfg;
-  fcfg.odometry.plane_min_line_span = a.line_span;
-  fcfg.odometry.plane_neighbours = a.plane_neighbours;
-  fcfg.odometry.plane_max_error = a.plane_max_error;
-  fcfg.odometry.plane_max_error_per_voxel = a.plane_max_error_per_voxel;
+  a.plane_support.apply(fcfg.odometry);
   gpinit::LidarFrontend front(fcfg);
   drivers::Truth truth;
   if (!a.truth.empty()) {
@@ -181,18 +176,7 @@ static const bool registered = register_command({
       app.add_flag("--binary", a->binary, "binary little-endian PLY (default ascii)");
       app.add_option("--truth", a->truth, "truth.yaml (simulator) to print the accuracy against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
-      app.add_option("--plane-neighbours", a->plane_neighbours,
-                     "k nearest map points per plane (diagnostic: OdometryConfig::plane_neighbours)")
-          ->check(CLI::Range(3, 8));
-      app.add_option("--plane-max-error", a->plane_max_error,
-                     "m, every neighbour this close to its plane when --plane-max-error-per-voxel is 0 "
-                     "(diagnostic: OdometryConfig::plane_max_error)");
-      app.add_option("--plane-max-error-per-voxel", a->plane_max_error_per_voxel,
-                     "plane error gate as a fraction of the map voxel (0 = the absolute --plane-max-error; "
-                     "OdometryConfig::plane_max_error_per_voxel)");
-      app.add_option("--line-span", a->line_span,
-                     "plane supports must span this fraction of the scan-line spacing (0 = off; "
-                     "OdometryConfig::plane_min_line_span)");
+      add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
       return [a] { return run_ground(*a); };

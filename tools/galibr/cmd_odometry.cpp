@@ -7,6 +7,7 @@
 #include "drivers/dataset.hpp"
 #include "drivers/truth.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/plane_support_options.hpp"
 #include "tools/galibr/lib/lidar_eval.hpp"
 
 #include <chrono>
@@ -25,10 +26,7 @@ struct OdometryArgs {
   std::string reference;
   int max_scans = -1;
   double voxel = 0;
-  double line_span = lidar::OdometryConfig{}.plane_min_line_span;
-  int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
-  double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
-  double plane_max_error_per_voxel = lidar::OdometryConfig{}.plane_max_error_per_voxel;
+  PlaneSupportOptions plane_support;
   double rate = 10.0;
   bool quiet = false;
   bool no_deskew = false;
@@ -43,10 +41,7 @@ int run_odometry(const OdometryArgs& a) {
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
-  cfg.plane_min_line_span = a.line_span;
-  cfg.plane_neighbours = a.plane_neighbours;
-  cfg.plane_max_error = a.plane_max_error;
-  cfg.plane_max_error_per_voxel = a.plane_max_error_per_voxel;
+  a.plane_support.apply(cfg);
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
@@ -108,19 +103,7 @@ static const bool registered = register_command({
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
-      app.add_option("--plane-neighbours", a->plane_neighbours,
-                     "k nearest map points per plane (diagnostic: OdometryConfig::plane_neighbours)")
-          ->check(CLI::Range(3, 8));
-      app.add_option("--plane-max-error", a->plane_max_error,
-                     "m, every neighbour this close to its plane when --plane-max-error-per-voxel is 0 "
-                     "(diagnostic: OdometryConfig::plane_max_error)");
-      app.add_option("--plane-max-error-per-voxel", a->plane_max_error_per_voxel,
-                     "plane error gate as a fraction of the map voxel (0 = the absolute --plane-max-error; "
-                     "OdometryConfig::plane_max_error_per_voxel)");
-      app.add_option("--line-span", a->line_span,
-                     "plane supports must span this fraction of the scan-line spacing (0 = off, "
-                     "OdometryConfig::plane_min_line_span)")
-          ->check(CLI::Range(0.0, 4.0));
+      add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("--no-deskew", a->no_deskew, "register sweeps as measured (diagnostic: OdometryConfig::deskew)");
       app.add_flag("-q,--quiet", a->quiet, "no progress on stderr");
