@@ -285,9 +285,18 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     out.turns_used = static_cast<int>(axes.size());
     pairs.insert(pairs.end(), axes.begin(), axes.end());
     if (count_planes() < cfg.min_planes) {
-      out.reason_code = ReasonCode::kNoCameraGround;
-      out.reason = "camera ground plane consistent in only " + std::to_string(count_planes()) + " keyframes (need " +
-                   std::to_string(cfg.min_planes) + ")";
+      // Name the sensor that lacks the ground: a pair needs both planes, and a LiDAR that sees no
+      // ground must not be reported as a camera problem.
+      const auto lidar_planes = std::count_if(kfs.begin(), kfs.end(), [](const auto& kf) { return kf.lidar_plane_ok; });
+      if (lidar_planes < cfg.min_planes) {
+        out.reason_code = ReasonCode::kNoGround;
+        out.reason = "LiDAR ground plane found at only " + std::to_string(lidar_planes) + " of " + std::to_string(n) +
+                     " keyframes (need " + std::to_string(cfg.min_planes) + ")";
+      } else {
+        out.reason_code = ReasonCode::kNoCameraGround;
+        out.reason = "camera ground plane consistent in only " + std::to_string(count_planes()) + " keyframes (need " +
+                     std::to_string(cfg.min_planes) + ")";
+      }
       return out;
     }
     if (std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.kept; }) < cfg.min_motions) {

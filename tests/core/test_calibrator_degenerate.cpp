@@ -75,6 +75,36 @@ TEST(CalibratorSynthetic, CameraThatSeesNoGroundIsReported) {
   EXPECT_EQ(r.reason_code, ReasonCode::kNoCameraGround) << r.reason;
 }
 
+// The LiDAR sees no ground (every sample without a plane) while the camera still sees the road:
+// GP-init cannot place the LiDAR over a ground, and the result says so.
+TEST(CalibratorSynthetic, LidarThatSeesNoGroundIsNoGround) {
+  const auto K = vga();
+  Scene road = street_scene();
+  road.ground = false;  // LiDAR samples carry no ground points and no plane
+  Calibrator cal(CalibratorConfig{}, K);
+  drive(cal, road, K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
+  const CalibrationResult r = cal.finish();
+  EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
+  EXPECT_FALSE(r.has_init);
+  EXPECT_EQ(r.reason_code, ReasonCode::kNoGround) << r.reason;
+  EXPECT_FALSE(r.reason.empty());
+}
+
+// The whole pipeline (refinement included) on a drive whose LiDAR samples hold ground only: GP-init
+// holds, refinement has no object silhouettes to match, and the answer is not_converged / no_edges,
+// never GP-init's estimate reported as refined.
+TEST(CalibratorSynthetic, NoObjectsIsNoEdges) {
+  const auto K = vga();
+  Calibrator cal(CalibratorConfig{}, K);  // stop_after = "refine"
+  drive(cal, street_scene(), K, kStreetRig, [](double t) { return pose_at(1.2 * t, 0, 1.4, 0.0, 0.01 * std::sin(3 * t)); }, 7.0);
+  const CalibrationResult r = cal.finish();
+  ASSERT_TRUE(r.has_init) << r.reason;
+  EXPECT_EQ(r.stage, "refine");
+  EXPECT_EQ(r.status, CalibrationStatus::kNotConverged);
+  EXPECT_EQ(r.reason_code, ReasonCode::kNoEdges) << r.reason;
+  EXPECT_TRUE(r.T_camera_lidar.isApprox(r.T_camera_lidar_init, 1e-12)) << "reported extrinsic is not GP-init's";
+}
+
 TEST(CalibratorSynthetic, TooShortIsNotEnoughData) {
   const auto K = vga();
   Calibrator cal(gp_only(), K);
