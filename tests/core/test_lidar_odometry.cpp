@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace galibr {
 namespace {
@@ -287,6 +289,32 @@ TEST(LidarOdometryKitti, ForwardAndBackwardPlaybackAgree) {
       << "forward " << T_first_last.translation().transpose() << ", backward "
       << T_last_first.inverse().translation().transpose();
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(loop.linear()).angle()), 0.3);
+}
+
+// The car stands still over the drive's last scans (60-76; KISS-ICP's reference moves <= 1.5 cm
+// there). With the twist entering the measurement through its deskew's pose shift
+// (DeskewUpdate::kPoseEquivalent) the positions must stay within 1 cm and steps stay below 1 cm
+// (measured: steps <= 6.9 mm, box 6.9 / 5.4 / 2.9 mm). The default (kHeld) fails this: its
+// deskew-twist loop alternates y by +-0.6 -> +-1.6 cm scan to scan (steps up to 3.2 cm).
+TEST(LidarOdometryKitti, StandingCarHoldsStillWithPoseEquivalentDeskew) {
+  GALIBR_REQUIRE_SHARED(test::kKittiVelodyne);
+  const auto files = test::kitti_scan_files();
+  ASSERT_GT(files.size(), 70u);
+  lidar::OdometryConfig cfg;
+  cfg.deskew_update = lidar::OdometryConfig::DeskewUpdate::kPoseEquivalent;
+  lidar::IeskfOdometry odo(cfg);
+  std::vector<Vec3> p;
+  for (std::size_t k = 0; k < files.size(); ++k)
+    p.push_back(odo.process(test::load_kitti_bin(files[k], static_cast<std::uint32_t>(k))).T_world_lidar.translation());
+  Vec3 lo = p[60], hi = p[60];
+  double max_step = 0;
+  for (std::size_t k = 61; k < p.size(); ++k) {
+    max_step = std::max(max_step, (p[k] - p[k - 1]).norm());
+    lo = lo.cwiseMin(p[k]);
+    hi = hi.cwiseMax(p[k]);
+  }
+  EXPECT_LT(max_step, 0.01);
+  EXPECT_LT((hi - lo).maxCoeff(), 0.01) << "box " << (hi - lo).transpose();
 }
 
 }  // namespace

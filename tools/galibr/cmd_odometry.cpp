@@ -47,6 +47,7 @@ int run_odometry(const OdometryArgs& a) {
   std::vector<Isometry3> poses;
   std::vector<double> ms;
   int degenerate = 0;
+  double iterations = 0, associations = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const LidarScan scan = seq->lidar(i);
     const auto t0 = std::chrono::steady_clock::now();
@@ -55,6 +56,8 @@ int run_odometry(const OdometryArgs& a) {
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     poses.push_back(r.T_world_lidar);
     degenerate += r.degenerate;
+    iterations += r.iterations;
+    associations += r.associations;
     if (!a.quiet && (i % 10 == 0 || i + 1 == n))
       std::fprintf(stderr, "odometry: scan %zu/%zu  %.1f ms  p = [%.3f %.3f %.3f]  matched %d  %s\n", i + 1, n,
                    ms.back(), r.T_world_lidar.translation().x(), r.T_world_lidar.translation().y(),
@@ -65,8 +68,10 @@ int run_odometry(const OdometryArgs& a) {
     if (!out) throw std::runtime_error("cannot write " + a.output);
     out << drivers::format_kitti_poses(poses);
   }
-  std::printf("scans: %zu, voxel %.3f m, median %.2f ms/scan, degenerate scans %d\n", n, odo.last().voxel_size,
-              median(ms), degenerate);
+  std::printf("scans: %zu, voxel %.3f m, median %.2f ms/scan, degenerate scans %d, per scan %.2f iterations, "
+              "%.2f associations\n",
+              n, odo.last().voxel_size, median(ms), degenerate, n > 0 ? iterations / static_cast<double>(n) : 0.0,
+              n > 0 ? associations / static_cast<double>(n) : 0.0);
   if (!poses.empty()) {
     const Vec3 p = poses.back().translation();
     std::printf("endpoint: [%.4f %.4f %.4f] m, %.3f m from the start\n", p.x(), p.y(), p.z(), p.norm());
