@@ -234,19 +234,14 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
 }
 
 void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
-                               const Eigen::Vector3f& w, Mat6& A, Vec6& b, double& rms_range2, Mat6* B) const {
+                               const Eigen::Vector3f& w, Mat6& A, Vec6& b, double& rms_range2) const {
   // Residual of a source point (raw p_i at time tau_i from the reference time), deskewed with the
   // current twist: r = n^T (R Exp(w tau) p_i + v tau + p) + d. Only the pose rows are used:
   // [dtheta, dp] = [Exp(w tau) p_i x R^T n, n]. The twist is left to the motion model (its p-v
   // correlation): the map was deskewed with earlier estimates of the same twist, so the scan's own
   // shear would pull v and w towards the map's distortion rather than towards the motion.
-  // With the twist: r also depends on [v, w] through the deskew, d r / d v = tau n, d r / d w =
-  // tau (Exp(w tau) p_i x R^T n) (first order in w tau), i.e. tau times the pose row with its blocks
-  // swapped; B = sum w g (tau g)^T collects tau-weighted pose rows, permuted at the end.
   A.setZero();
   b.setZero();
-  Mat6 At = Mat6::Zero();
-  const bool twist = B != nullptr;
   double wsum = 0, r2sum = 0;
   const Eigen::Matrix3f Rf = R.cast<float>();
   const Eigen::Vector3f pf = p.cast<float>();
@@ -267,20 +262,11 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
     g.tail<3>() = n;
     A.selfadjointView<Eigen::Upper>().rankUpdate(g, wt);
     b += (wt * r) * g;
-    if (twist) {
-      At.selfadjointView<Eigen::Upper>().rankUpdate(g, wt * static_cast<double>(tau));
-    }
     wsum += wt;
     r2sum += wt * prot.squaredNorm();
   }
   A = A.selfadjointView<Eigen::Upper>();
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
-  if (twist) {
-    // Twist order [v, w] = pose order [p, theta]: swap the 3-blocks of the twist side.
-    At = At.selfadjointView<Eigen::Upper>();
-    constexpr int swap[6] = {3, 4, 5, 0, 1, 2};  // twist index j <- pose index swap[j]
-    for (int j = 0; j < 6; ++j) B->col(j) = At.col(swap[j]);
-  }
 }
 
 double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
@@ -369,18 +355,14 @@ void IeskfOdometry::update() {
   // kept so through the Gauss-Newton steps (re-deskewing inside them feeds each pose step back through
   // the p-v correlation into the points, which converges slowly or not at all under a gait's wobble);
   // a re-association re-deskews them with the updated twist.
-  // With OdometryConfig::deskew_update kPoseEquivalent the points are deskewed with the current twist
-  // at every step instead, and the step's linear system carries their dependence on the twist.
-  using DU = OdometryConfig::DeskewUpdate;
-  const DU mode = config_.deskew ? config_.deskew_update : DU::kHeld;
   Eigen::Vector3f v_body = Eigen::Vector3f::Zero(), wf = Eigen::Vector3f::Zero();
   for (int it = 0; it < max_it; ++it) {
     fresh = false;
-    if (config_.deskew && (need_assoc || mode != DU::kHeld)) {
-      v_body = (R_.transpose() * v_).cast<float>();
-      wf = w_.cast<float>();
-    }
     if (need_assoc) {
+      if (config_.deskew) {
+        v_body = (R_.transpose() * v_).cast<float>();
+        wf = w_.cast<float>();
+      }
       result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
       robust_c_ = residual_scale(R_, p_, v_body, wf);
       ++associations;
@@ -411,8 +393,7 @@ void IeskfOdometry::update() {
     Mat6 A;
     Vec6 b;
     double rms2 = 1.0;
-    Mat6 B = Mat6::Zero();
-    accumulate(R_, p_, v_body, wf, A, b, rms2, mode != DU::kHeld ? &B : nullptr);
+    accumulate(R_, p_, v_body, wf, A, b, rms2);
     // Degeneracy analysis, per block (see OdometryConfig::degeneracy_*).
     const double L = std::sqrt(std::max(rms2, 1e-6));
     const int weak = analyse_degeneracy(A, L);
@@ -428,7 +409,6 @@ void IeskfOdometry::update() {
       }
       A = Tp * A * Tp.transpose();
       b = Tp * b;
-      B = Tp * B;
     }
     // Gauss-Newton step on the MAP cost (information form of the iterated Kalman update).
     Vec12 dx;
@@ -440,17 +420,6 @@ void IeskfOdometry::update() {
     S.topLeftCorner<6, 6>() += A * inv_s2;
     Vec12 g = P0inv * dx;
     g.head<6>() += b * inv_s2;
-    if (mode == DU::kPoseEquivalent) {
-      // The measurement observes pose + M twist, M = A^-1 B (H = [I M] in the pose rows' metric):
-      // information [A B; B^T B^T A^-1 B], gradient [b; M^T b].
-      const double ridge = 1e-9 * std::max(1.0, A.trace());
-      const Mat6 M = (A + ridge * Mat6::Identity()).ldlt().solve(B);
-      const Mat6 BtM = B.transpose() * M;
-      S.topRightCorner<6, 6>() += B * inv_s2;
-      S.bottomLeftCorner<6, 6>() += B.transpose() * inv_s2;
-      S.bottomRightCorner<6, 6>() += 0.5 * (BtM + BtM.transpose()) * inv_s2;
-      g.tail<6>() += M.transpose() * b * inv_s2;
-    }
     const Vec12 step = -S.ldlt().solve(g);
     R_ = R_ * so3_exp(step.segment<3>(0));
     p_ += step.segment<3>(3);

@@ -90,21 +90,6 @@ struct OdometryConfig {
   // Deskew the sweep with the filter's twist (constant velocity over the sweep). false: points are
   // taken as measured at the reference time (the sweep middle).
   bool deskew = true;
-  // How the deskew twist enters the iterated update (README "LiDAR GP-init", session 10).
-  // - kHeld (default): the points are deskewed with the twist at each association and held through
-  //   the Gauss-Newton steps; a converged step triggers a re-deskew and a re-association (sessions
-  //   2-9). The twist moves with the pose through the prior's p-v / theta-w correlation, so each
-  //   re-association moves the pose again (~4 associations per gait scan), and on a standing car
-  //   (KITTI's last scans) the loop grows a period-2 lateral oscillation (y +-0.6 -> +-1.6 cm).
-  // - kPoseEquivalent (opt-in): every step deskews with the current twist, and the twist enters the
-  //   measurement through the pose shift its deskew causes, M = A^-1 B (the least-squares projection
-  //   of the residuals' twist rows, tau x the pose row, onto the pose rows): the scan observes
-  //   pose + M twist (H = [I M]), not the shear. KITTI: no oscillation, 7.1 -> 5.7 iterations per
-  //   scan; but quadruped_rough's rotation drift is 2-3x the default's, so it is not the default.
-  // Tried and dropped (session 10): Newton on kHeld's fixed point (KITTI standing y +-19 cm) and the
-  // full twist rows in the measurement (shear observed; quadruped_rough seed 2 diverged, 176 %).
-  enum class DeskewUpdate { kHeld, kPoseEquivalent };
-  DeskewUpdate deskew_update = DeskewUpdate::kHeld;
   // Gauss-Newton steps per scan over all associations (4x on the first three updates). 10 ran out
   // on 56-58 of 60 quadruped scans (the iterate then stopped 2-7 deg off; README "LiDAR GP-init");
   // with the adaptive robust scale a quadruped_forest scan takes 14 on average; 20 still left some
@@ -158,7 +143,7 @@ struct OdometryResult {
   bool converged = false;
   bool degenerate = false;
   int iterations = 0;
-  int associations = 0;     // neighbour searches (the first one full, later ones for moved points)
+  int associations = 0;     // neighbour searches (the first full, later ones re-search moved points)
   int points_in = 0;        // after the range filter
   int source_points = 0;    // registered
   int matched_points = 0;   // with a valid plane at the last association
@@ -204,10 +189,8 @@ class IeskfOdometry {
   void choose_line_spacing();
   void propagate(double dt);
   int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
-  // A, b: pose rows (A = sum w g g^T, b = sum w r g); B = sum w g gt^T with gt the residual's
-  // derivative by the twist [v (world), w (LiDAR)] (filled when B is not null).
   void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
-                  Mat6& A, Vec6& b, double& rms_range2, Mat6* B = nullptr) const;
+                  Mat6& A, Vec6& b, double& rms_range2) const;
   double residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w);
   void update();
   int analyse_degeneracy(const Mat6& A, double L);  // fills result_'s degeneracy fields; weak count

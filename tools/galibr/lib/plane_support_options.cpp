@@ -1,8 +1,5 @@
 #include "tools/galibr/lib/plane_support_options.hpp"
 
-#include <map>
-#include <string>
-
 namespace galibr::tools {
 
 void PlaneSupportOptions::apply(lidar::OdometryConfig& cfg) const {
@@ -10,7 +7,6 @@ void PlaneSupportOptions::apply(lidar::OdometryConfig& cfg) const {
   cfg.plane_neighbours = plane_neighbours;
   cfg.plane_max_error = plane_max_error;
   cfg.plane_max_error_per_voxel = plane_max_error_per_voxel;
-  cfg.deskew_update = deskew_update;
 }
 
 void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o) {
@@ -27,12 +23,6 @@ void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o) {
                  "plane supports must span this fraction of the scan-line spacing (0 = off; "
                  "OdometryConfig::plane_min_line_span)")
       ->check(CLI::Range(0.0, 4.0));
-  using DU = lidar::OdometryConfig::DeskewUpdate;
-  const std::map<std::string, DU> modes{{"held", DU::kHeld}, {"pose", DU::kPoseEquivalent}};
-  app.add_option("--deskew-update", o.deskew_update,
-                 "how the deskew twist enters the update: held (points held between associations, default) or "
-                 "pose (the scan observes pose + its deskew's pose shift; OdometryConfig::deskew_update)")
-      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
 }
 
 }  // namespace galibr::tools

@@ -1,7 +1,6 @@
 #pragma once
-// The LiDAR odometry's plane-support settings (and how the deskew twist enters the update) as
-// command-line diagnostics, shared by `galibr odometry` and `galibr ground` (defaults:
-// lidar::OdometryConfig's).
+// The LiDAR odometry's plane-support settings as command-line diagnostics, shared by `galibr
+// odometry` and `galibr ground` (defaults: lidar::OdometryConfig's).
 #include "core/lidar/ieskf_odometry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -13,11 +12,10 @@ struct PlaneSupportOptions {
   int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
   double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
   double plane_max_error_per_voxel = lidar::OdometryConfig{}.plane_max_error_per_voxel;
-  lidar::OdometryConfig::DeskewUpdate deskew_update = lidar::OdometryConfig{}.deskew_update;
   void apply(lidar::OdometryConfig& cfg) const;
 };
 
-// --plane-neighbours, --plane-max-error, --plane-max-error-per-voxel, --line-span, --deskew-update.
+// --plane-neighbours, --plane-max-error, --plane-max-error-per-voxel, --line-span.
 void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o);
 
 }  // namespace galibr::tools
