@@ -291,7 +291,7 @@ TEST(LidarOdometryKitti, ForwardAndBackwardPlaybackAgree) {
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(loop.linear()).angle()), 0.3);
 }
 
-// The car stands still over the drive's last scans (60-76; KISS-ICP's reference moves <= 1.5 cm
+// The car stands still over the drive's last scans (60-76; KISS-ICP's reference steps <= 1.5 cm
 // there): the positions must stay within 1 cm and the steps below 1 cm. DISABLED: with the defaults
 // the within-scan deskew-twist loop (OdometryConfig's points held between associations, the twist
 // following the pose through the prior correlation) alternates y scan to scan, +-0.6 -> +-1.6 cm
