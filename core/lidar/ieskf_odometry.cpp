@@ -344,6 +344,7 @@ void IeskfOdometry::update() {
   Mat12 S = P0inv;
   result_.converged = false;
   result_.iterations = 0;
+  result_.associations = 0;
   result_.weak_count = 0;
   result_.degenerate = false;
   // The first updates start from an unknown velocity: deskew and pose converge jointly, slowly.
@@ -365,6 +366,7 @@ void IeskfOdometry::update() {
       result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
       robust_c_ = residual_scale(R_, p_, v_body, wf);
       ++associations;
+      result_.associations = associations;
       need_assoc = false;
       fresh = true;
     }

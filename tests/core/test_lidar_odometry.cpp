@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace galibr {
 namespace {
@@ -287,6 +289,32 @@ TEST(LidarOdometryKitti, ForwardAndBackwardPlaybackAgree) {
       << "forward " << T_first_last.translation().transpose() << ", backward "
       << T_last_first.inverse().translation().transpose();
   EXPECT_LT(rad2deg(Eigen::AngleAxisd(loop.linear()).angle()), 0.3);
+}
+
+// The car stands still over the drive's last scans (60-76; KISS-ICP's reference steps <= 1.5 cm
+// there): the positions must stay within 1 cm and the steps below 1 cm. DISABLED: with the defaults
+// the within-scan deskew-twist loop (OdometryConfig's points held between associations, the twist
+// following the pose through the prior correlation) alternates y scan to scan, +-0.6 -> +-1.6 cm
+// (steps up to 3.2 cm, box 1.0 / 3.2 / 0.8 cm). Session 10's kPoseEquivalent update (commit 44b956a)
+// passed it (steps <= 6.9 mm) but cost the quadruped and car_rural sequences (README "LiDAR GP-init").
+// Kept disabled, not loosened.
+TEST(LidarOdometryKitti, DISABLED_StandingCarHoldsStill) {
+  GALIBR_REQUIRE_SHARED(test::kKittiVelodyne);
+  const auto files = test::kitti_scan_files();
+  ASSERT_GT(files.size(), 70u);
+  lidar::IeskfOdometry odo;
+  std::vector<Vec3> p;
+  for (std::size_t k = 0; k < files.size(); ++k)
+    p.push_back(odo.process(test::load_kitti_bin(files[k], static_cast<std::uint32_t>(k))).T_world_lidar.translation());
+  Vec3 lo = p[60], hi = p[60];
+  double max_step = 0;
+  for (std::size_t k = 61; k < p.size(); ++k) {
+    max_step = std::max(max_step, (p[k] - p[k - 1]).norm());
+    lo = lo.cwiseMin(p[k]);
+    hi = hi.cwiseMax(p[k]);
+  }
+  EXPECT_LT(max_step, 0.01);
+  EXPECT_LT((hi - lo).maxCoeff(), 0.01) << "box " << (hi - lo).transpose();
 }
 
 }  // namespace
