@@ -12,7 +12,9 @@
 # to `galibr calibrate` (e.g. one 200-scan simulation calibrated on its first 60 / 120 / 200 scans);
 # CALIBRATE_FLAGS="--basin-search" adds flags to `galibr calibrate` (also --estimate-time-offset,
 # --time-offset-sigma S, --refine-keyframes N, --refine-accumulate S). Each row with a subset check
-# prints the halves' combined model sigma and (a - b) / that sigma per axis.
+# prints the halves' combined model sigma and (a - b) / that sigma per axis, and the refined extrinsic's
+# signed error (camera axes, against truth.yaml); the summary gives its median and mean per axis over
+# all runs (the bias per axis, whether or not the runs converged).
 # DEGRADE="none drop blur bump noise" runs each preset x seed once per listed degradation (`galibr
 # sim` options, core/sim/degradation.hpp; default "none"):
 #   drop  - 20 % of the camera frames dropped at random      (--drop-rate 0.2)
@@ -113,6 +115,7 @@ try:
         T = [[float(q["refine_T_%d%d" % (r_, c_)]) for c_ in range(4)] for r_ in range(3)]
         truths = [d + "/truth.yaml"] + ([d + "/truth_after_bump.yaml"] if os.path.exists(d + "/truth_after_bump.yaml") else [])
         row["refined"] = min((err_of(T, truth_T(t)) for t in truths), key=lambda e: max(max(e[:3]) / 5.0, max(e[3:])))
+        row["refined_signed"] = err_of_signed(T, truth_T(truths[0]))  # against the first truth (bias per axis)
         for h in ("a", "b"):  # the two halves of the subset check, against the same truth
             if "refine_half_%s_T_00" % h in q:
                 Th = [[float(q["refine_half_%s_T_%d%d" % (h, r_, c_)]) for c_ in range(4)] for r_ in range(3)]
@@ -164,6 +167,8 @@ for r in rows:
     print("%-17s %4d %-6s %-13s %-22s | %s | %s | %5.1f" % (r["preset"], r["seed"], r.get("degrade", "none"), r.get("status", "?"),
           r.get("reason", r.get("error", ""))[:22], f6(r.get("err")), f6(r.get("init")), r.get("calibrate_s", -1)))
     if "refined" in r:
+        if "refined_signed" in r:
+            print("%-17s %4s %-6s %-36s | %s |" % ("", "", "", "  refined, signed", " ".join("%+6.2f" % v for v in r["refined_signed"])))
         print("%-17s %4s %-6s %-36s | %s | sigma %s | halves %.1f cm %.2f deg | dt %s ms" % ("", "", "", "  refined (confirmed or not)",
               f6(r["refined"]), f6(r["sigma_cm_deg"]), r["halves_cm_deg"][0], r["halves_cm_deg"][1],
               "%.2f +- %.2f" % tuple(r["dt_ms"]) if "dt_ms" in r else "-"))
@@ -174,6 +179,11 @@ for r in rows:
         if "halves_d_over_sigma" in r:
             print("%-17s %4s %-6s %-36s | %s | (a - b) / combined sigma: %s" % ("", "", "", "  halves' combined model sigma",
                   f6(r["halves_sigma"]), " ".join("%+.1f" % v for v in r["halves_d_over_sigma"])))
+signed = [r["refined_signed"] for r in rows if "refined_signed" in r]
+if signed:  # the bias per axis: the refined extrinsic's signed error, confirmed or not
+    print("\nrefined (confirmed or not), signed error per axis over %d runs (x y z cm, roll pitch yaw deg):" % len(signed))
+    print("  median %s\n  mean   %s" % (" ".join("%+6.2f" % st.median([e[a] for e in signed]) for a in range(6)),
+                                      " ".join("%+6.2f" % st.mean([e[a] for e in signed]) for a in range(6))))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))
