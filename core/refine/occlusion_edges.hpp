@@ -47,8 +47,12 @@ struct OcclusionEdgeConfig {
   // columns and the accumulated scans interleaved between them), whatever the cell size; the edge
   // point is moved outward by this fraction of it (capped by max_bias_correction_px). For samples
   // with a random phase the outermost lies on average this far inside the true silhouette: half the
-  // gap for a regular lattice, the whole gap for uniformly scattered samples.
-  double gap_shift_fraction = 0.0;
+  // gap for a regular lattice, the whole gap for uniformly scattered samples. Default 1 (tenth
+  // session; was 0): against 0 it lowered the refined extrinsic's largest translation error on 15 of
+  // 22 simulations (200-scan car_urban / car_rural / rover_yard 1-3; unseen 60-scan car_urban /
+  // car_rural / rover_yard / quadruped_forest 9-11) and on KITTI (5.0 -> 2.6 cm), 0 wrong answers
+  // either way; car_rural got worse (basins there, README "Edge refinement").
+  double gap_shift_fraction = 1.0;
   double gap_distinct_px = 0.25;
 };
 
