@@ -4,6 +4,7 @@
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/joint_motion.hpp"
 #include "core/gpinit/keyframe_chords.hpp"
+#include "core/gpinit/local_ground.hpp"
 #include "core/gpinit/wahba.hpp"
 
 #include <Eigen/Dense>
@@ -34,99 +35,6 @@ Vec3 robust_mean_direction(const std::vector<Vec3>& dirs) {
 }
 
 double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
-
-// A keyframe's LiDAR ground points binned on a grid in the ground's own 2-D coordinates (axes
-// orthogonal to the scan's ground normal), cells a little larger than the local radius. Built once
-// per solve: the local plane is then found from each camera point's 3 x 3 neighbouring cells
-// instead of every LiDAR point against every camera point, on every pass, for every keyframe.
-struct GroundIndex {
-  Vec3 up = Vec3::UnitZ(), e1 = Vec3::UnitX(), e2 = Vec3::UnitY();
-  double cell = 1;
-  struct Entry {
-    std::int64_t i, j;
-    int point;  // index into the keyframe's lidar_ground
-  };
-  std::vector<Entry> entries;  // sorted by cell
-  bool built = false;
-
-  static bool before(const Entry& a, const Entry& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; }
-  void cell_of(const Vec3& v, std::int64_t* i, std::int64_t* j) const {
-    *i = static_cast<std::int64_t>(std::floor(v.dot(e1) / cell));
-    *j = static_cast<std::int64_t>(std::floor(v.dot(e2) / cell));
-  }
-  void build(const GpKeyframe& kf, double radius) {
-    up = kf.n_l;
-    e1 = up.unitOrthogonal();
-    e2 = up.cross(e1);
-    cell = 1.01 * radius;  // > radius: a neighbour within radius is at most one cell away
-    entries.clear();
-    entries.reserve(kf.lidar_ground.size());
-    for (std::size_t k = 0; k < kf.lidar_ground.size(); ++k) {
-      Entry e{0, 0, static_cast<int>(k)};
-      cell_of(kf.lidar_ground[k], &e.i, &e.j);
-      entries.push_back(e);
-    }
-    std::stable_sort(entries.begin(), entries.end(), before);
-    built = true;
-  }
-};
-
-// Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): the LiDAR
-// ground points within `radius` of a camera ground point, measured along the ground.
-// matched_weights: each camera point spreads a weight of 1 over its LiDAR neighbours, so that the
-// plane is fitted to the LiDAR ground with the camera points' own distribution over the patch (on
-// curved ground a plane through every neighbour equally sits cm off the terrain under the camera
-// points: sim car_rural, `galibr gpdiag`'s "patch" column); `cam_used` (optional) marks the camera
-// points that have a neighbour, i.e. that the plane represents.
-bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec3>& cam_pts_l, double radius,
-                 int min_pts, bool matched_weights, Vec3* n, double* d, std::vector<char>* cam_used = nullptr) {
-  if (cam_used) cam_used->assign(cam_pts_l.size(), 0);
-  if (kf.lidar_ground.empty() || cam_pts_l.empty() || !(radius > 0)) return false;
-  if (!index.built) index.build(kf, radius);
-  const Vec3 up = index.up;
-  const double r2 = radius * radius;
-  std::vector<double> weight(kf.lidar_ground.size(), 0.0);
-  std::vector<int> nb;
-  for (std::size_t c = 0; c < cam_pts_l.size(); ++c) {
-    const Vec3& x = cam_pts_l[c];
-    std::int64_t xi, xj;
-    index.cell_of(x, &xi, &xj);
-    nb.clear();
-    for (std::int64_t di = -1; di <= 1; ++di)
-      for (std::int64_t dj = -1; dj <= 1; ++dj) {
-        const GroundIndex::Entry key{xi + di, xj + dj, -1};
-        const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
-        for (auto it = range.first; it != range.second; ++it) {
-          Vec3 dv = kf.lidar_ground[it->point] - x;
-          dv -= dv.dot(up) * up;
-          if (dv.squaredNorm() < r2) nb.push_back(it->point);
-        }
-      }
-    if (nb.empty()) continue;
-    if (cam_used) (*cam_used)[c] = 1;
-    for (int j : nb) {
-      if (matched_weights) weight[j] += 1.0 / static_cast<double>(nb.size());
-      else weight[j] = 1.0;
-    }
-  }
-  int count = 0;
-  double wsum = 0;
-  Vec3 mean = Vec3::Zero();
-  for (std::size_t k = 0; k < weight.size(); ++k)
-    if (weight[k] > 0) { ++count; wsum += weight[k]; mean += weight[k] * kf.lidar_ground[k]; }
-  if (count < min_pts) return false;
-  mean /= wsum;
-  Mat3 C = Mat3::Zero();
-  for (std::size_t k = 0; k < weight.size(); ++k)
-    if (weight[k] > 0) C += weight[k] * (kf.lidar_ground[k] - mean) * (kf.lidar_ground[k] - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Mat3> es(C);
-  Vec3 nn = es.eigenvectors().col(0);
-  if (nn.dot(up) < 0) nn = -nn;
-  if (angle(nn, up) > 0.35) return false;  // not a ground patch
-  *n = nn;
-  *d = -nn.dot(mean);
-  return true;
-}
 
 // Least squares H x = g restricted to the well-observed eigen-directions of H (information >=
 // min_info); along the others x stays at the prior x0 = [0 0 0 1] (no lever arm, scale 1), which
@@ -372,6 +280,18 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       r.a.head<3>() = nl;
       r.a(3) = nl.dot(R_l_c * mean_c);
       r.b = -dl;
+      if (cfg.pointwise_ground_rows) {
+        std::vector<Vec3> q;
+        q.reserve(kfs[k].camera_ground.size());
+        for (const auto& p : kfs[k].camera_ground) q.push_back(R_l_c * p);
+        Vec3 pn;
+        double pnq = 0, pd = 0;
+        if (pointwise_ground(kfs[k], ground_index[k], pl, q, cfg.local_radius_m, cfg.min_local_points, &pn, &pnq, &pd)) {
+          r.a.head<3>() = pn;
+          r.a(3) = pnq;
+          r.b = -pd;
+        }
+      }
       r.sigma = sig_g;
       r.ground = true;
       r.n_l = nl;
@@ -387,6 +307,13 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       lever_arm_rows(mo.m, R, &A, &b);
       for (int i = 0; i < 3; ++i) rows.push_back(Row{A.row(i).transpose(), b(i), mo.sigma_m, false});
     }
+    // The camera's metric scale as the LiDAR chords gave it (scale 1): the rows' scale column moved
+    // to the known side, so no row observes the scale and the solve keeps it at 1.
+    if (!cfg.rows_correct_scale)
+      for (auto& r : rows) {
+        r.b -= r.a(3) * scale;
+        r.a(3) = 0;
+      }
     // Length at which the scale acts: the camera's mean height (the ground rows' lever on it).
     double scale_length = 0;
     int nh = 0;

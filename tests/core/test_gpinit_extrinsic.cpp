@@ -273,3 +273,30 @@ TEST(GpinitInitialExtrinsic, GaitPeriodicOdometryErrorAveragesOutOverChords) {
   EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 1.0);
   EXPECT_LT(r.quality.at("gpinit_motion_rms_deg"), 5.0);
 }
+
+TEST(GpinitInitialExtrinsic, GroundRowBiasDoesNotMoveTheChordScale) {
+  // The camera's ground points sit 3 cm below the LiDAR ground they are compared with (two sensors
+  // seeing different patches of uneven terrain: sim car_rural). The metric scale is right (the
+  // LiDAR chords gave it). The ground rows observe height - (camera height) x scale along one
+  // direction, so a translation solve that also corrects the scale moves it with the bias; held,
+  // the scale stays the chords' and only the height takes the bias.
+  const StraightDrive d = straight_drive(0, 0.0);
+  std::vector<GpKeyframe> kfs = d.keyframes;
+  for (auto& g : kfs) {
+    const Vec3 down = -(g.T_world_camera.inverse().linear() * Vec3::UnitZ());
+    for (auto& p : g.camera_ground) p += 0.03 * down;
+  }
+  InitialExtrinsicConfig correcting;
+  correcting.rows_correct_scale = true;
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, correcting);
+  ASSERT_TRUE(r0.ok) << r0.reason;
+  EXPECT_GT(std::abs(r0.scale_correction - 1), 0.002);  // premise: the bias reaches the scale
+  InitialExtrinsicConfig held;
+  held.rows_correct_scale = false;
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs, held);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_DOUBLE_EQ(r.scale_correction, 1.0);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5);
+  EXPECT_LT(std::abs(e.translation.y()), 0.045);  // the 3 cm bias and no more
+}

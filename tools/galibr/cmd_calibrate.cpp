@@ -83,6 +83,10 @@ struct CalibrateOptions {
   double motion_chord = -1;
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
+  bool pointwise_ground = false;
+  bool joint_ground_rotation = false;
+  bool rows_correct_scale = false;
+  double local_radius = -1;
   bool unsolved_sigma_from_data = false;
 };
 
@@ -107,6 +111,10 @@ int run(const CalibrateOptions& o) {
   if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
+  if (o.pointwise_ground) cfg.initial_extrinsic.pointwise_ground_rows = true;
+  if (o.joint_ground_rotation) cfg.initial_extrinsic.joint_ground_rotation = true;
+  if (o.rows_correct_scale) cfg.initial_extrinsic.rows_correct_scale = true;
+  if (o.local_radius > 0) cfg.initial_extrinsic.local_radius_m = o.local_radius;
   if (o.unsolved_sigma_from_data) cfg.initial_extrinsic.unsolved_variance_is_prior = false;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
@@ -228,6 +236,13 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
                       "duration (s) (pipeline.scale_chord_s; < 0 = default, 0 = consecutive keyframes)");
+       app.add_flag("--pointwise-ground", o->pointwise_ground,
+                    "A/B: GP-init ground rows per camera point against the LiDAR plane at that point");
+       app.add_flag("--joint-ground-rotation", o->joint_ground_rotation,
+                    "A/B: GP-init's joint solve moves its ground rows with its rotation");
+       app.add_flag("--rows-correct-scale", o->rows_correct_scale,
+                    "A/B (the ninth session's rule): GP-init corrects the chord scale from its ground and hand-eye rows");
+       app.add_option("--local-radius", o->local_radius, "A/B: GP-init local LiDAR ground radius (m; default 1)");
        app.add_flag("--lever-arm-from-wobble", o->lever_arm_from_wobble,
                     "GP-init diagnostic: lever-arm directions solved from every rotation, gait/terrain wobble "
                     "included (initial_extrinsic.lever_arm_from_turns = false)");

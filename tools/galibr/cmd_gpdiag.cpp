@@ -82,7 +82,7 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
   std::printf("patch split per kept keyframe (cm along the local LiDAR normal; residual = cam + patch + lidar + rot + dt):\n");
   std::printf("%3s %6s %6s %7s %7s %7s %7s %7s %7s %6s\n", "kf", "fwd_m", "resid", "cam", "scale", "lidar", "patch", "rot",
               "dt", "nlid");
-  std::vector<double> acc[8];
+  std::vector<double> acc[8], acc_pp[2];
   for (std::size_t k = 0; k < kfs.size(); ++k) {
     const auto& g = kfs[k];
     if (k >= gp.plane_kept.size() || !gp.plane_kept[k] || g.camera_ground.empty()) continue;
@@ -137,6 +137,28 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
     }
     cam /= static_cast<double>(g.camera_ground.size());
     patch /= static_cast<double>(g.camera_ground.size());
+    // Pointwise patch: each camera point against the plane through the true terrain under the LiDAR
+    // points within `r` of it alone (what a per-point comparison would leave of the patch term).
+    auto pointwise_patch = [&](double r) {
+      double sum = 0;
+      int used = 0;
+      for (const auto& p : g.camera_ground) {
+        const Vec3 xp = Tt * (s * p);
+        const Vec3 tp = terrain_under(xp);
+        std::vector<Vec3> nb;
+        for (std::size_t i = 0; i < loc_true.size(); ++i)
+          if ((loc_true[i] - xp).head<2>().squaredNorm() < r * r) nb.push_back(loc_true[i]);
+        if (nb.size() < 6) continue;
+        Vec3 n1;
+        double d1;
+        fit(nb, &n1, &d1);
+        sum += n1.dot(tp) + d1;
+        ++used;
+      }
+      return used ? sum / used : NAN;
+    };
+    for (int i = 0; i < 2; ++i)
+      if (const double v = pointwise_patch(i == 0 ? 1.0 : 0.5); std::isfinite(v)) acc_pp[i].push_back(v);
     const Vec3 x_true_ext = Tt * (s * mc);
     const Vec3 x_est = Te * (s * mc);
     const double resid = nl.dot(x_est) + dl;
@@ -155,6 +177,8 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
               "dt %.2f cm\n",
               mean(acc[0]), 100 * mean(acc[1]), 100 * mean(acc[2]), 100 * mean(acc[3]), 100 * mean(acc[4]),
               100 * mean(acc[5]), 100 * mean(acc[6]), 100 * mean(acc[7]));
+  std::printf("patch pointwise (each camera point against the true terrain plane of the LiDAR points within r of it): "
+              "r 1.0 m %.2f cm, r 0.5 m %.2f cm\n", 100 * mean(acc_pp[0]), 100 * mean(acc_pp[1]));
 }
 
 // Motion split: per chord between keyframes of one SfM segment (consecutive keyframes, then chords
@@ -248,12 +272,15 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
 }
 
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
-        double corridor, double motion_chord) {
+        double corridor, double motion_chord, bool pointwise, bool joint_ground_rotation, bool rows_correct_scale) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = "gp-init";
   if (motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = motion_chord;
   cfg.ground_corridor.enabled = corridor > 0;
+  cfg.initial_extrinsic.pointwise_ground_rows = pointwise;
+  cfg.initial_extrinsic.joint_ground_rotation = joint_ground_rotation;
+  if (rows_correct_scale) cfg.initial_extrinsic.rows_correct_scale = true;
   if (corridor > 0) cfg.ground_corridor.half_width_m = corridor;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   galibr::tools::feed_sequence(*seq, cal);
@@ -350,6 +377,9 @@ const bool registered = galibr::tools::register_command(
        auto frames = std::make_shared<int>(0);
        auto corridor = std::make_shared<double>(0.0);
        auto chord = std::make_shared<double>(-1.0);
+       auto pointwise = std::make_shared<bool>(false);
+       auto jgr = std::make_shared<bool>(false);
+       auto hold = std::make_shared<bool>(false);
        app.add_option("dataset", *dataset, "The simulation's kitti folder")->required();
        app.add_option("--preset", *preset, "Simulator preset it was made with")->required();
        app.add_option("--seed", *seed, "Simulator seed it was made with")->required();
@@ -357,7 +387,10 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--points", *points, "Write every camera ground inlier with its truth to this file");
        app.add_option("--corridor", *corridor, "Ground corridor half-width (m); 0 = off (the calibrator's default)")->capture_default_str();
        app.add_option("--motion-chord", *chord, "GP-init motion chord (s); < 0 = the calibrator's default");
-       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *chord); };
+       app.add_flag("--pointwise-ground", *pointwise, "GP-init ground rows per camera point (A/B)");
+       app.add_flag("--joint-ground-rotation", *jgr, "GP-init joint solve moves its ground rows with its rotation (A/B)");
+       app.add_flag("--rows-correct-scale", *hold, "GP-init corrects the chord scale from its rows (the old rule; A/B)");
+       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *chord, *pointwise, *jgr, *hold); };
      }});
 
 }  // namespace
