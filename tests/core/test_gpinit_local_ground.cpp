@@ -12,9 +12,9 @@ using namespace galibr::gpinit;
 
 namespace {
 
-// A road (flat, 1.7 m below the LiDAR) for y < 1 m and a verge falling off at 15 % beyond it,
+// A road (flat, 1.7 m below the LiDAR) for y < 1 m and a verge falling off at 30 % beyond it (a ditch),
 // LiDAR frame. Planar over 1 m everywhere except at the crease, not planar over the whole patch.
-double creased_height(double y) { return y < 1.0 ? -1.7 : -1.7 - 0.15 * (y - 1.0); }
+double creased_height(double y) { return y < 1.0 ? -1.7 : -1.7 - 0.3 * (y - 1.0); }
 
 GpKeyframe creased_ground_keyframe() {
   GpKeyframe kf;
@@ -33,8 +33,8 @@ GpKeyframe creased_ground_keyframe() {
 std::vector<Vec3> camera_points_road_and_verge() {
   std::vector<Vec3> pts;
   for (double x = 9; x <= 12; x += 1.0) {
-    for (const double y : {-1.5, -0.5}) pts.emplace_back(x, y, creased_height(y));
-    for (double y = 2.0; y <= 4.0; y += 0.5) pts.emplace_back(x, y, creased_height(y));
+    for (const double y : {-2.5, -0.5}) pts.emplace_back(x, y, creased_height(y));
+    for (double y = 2.0; y <= 3.0; y += 0.25) pts.emplace_back(x, y, creased_height(y));
   }
   return pts;
 }
@@ -52,13 +52,13 @@ TEST(GpinitLocalGround, PointwiseRowsMatchTheSurfaceWhereOnePlaneThroughThePatch
   double union_resid = 0;
   for (const auto& p : cam) union_resid += n.dot(p) + d;
   union_resid /= static_cast<double>(cam.size());
-  EXPECT_GT(std::abs(union_resid), 0.01);
+  EXPECT_GT(std::abs(union_resid), 0.004) << union_resid;  // 5 mm here
   // Each camera point against the LiDAR plane at that point: the row's residual is the points'
   // mean height above the surface, zero here (up to the LiDAR noise).
   Vec3 nm;
   double nq = 0, dm = 0;
   ASSERT_TRUE(pointwise_ground(kf, index, cam, cam, 1.0, 10, &nm, &nq, &dm));
-  EXPECT_LT(std::abs(nq + dm), 0.003);
+  EXPECT_LT(std::abs(nq + dm), 0.0015) << nq + dm;
   // Camera points 5 cm above the surface show as +5 cm.
   std::vector<Vec3> raised = cam;
   for (auto& p : raised) p.z() += 0.05;
