@@ -307,10 +307,11 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       lever_arm_rows(mo.m, R, &A, &b);
       for (int i = 0; i < 3; ++i) rows.push_back(Row{A.row(i).transpose(), b(i), mo.sigma_m, false});
     }
-    // The camera's metric scale as the LiDAR chords gave it (scale 1): the rows' scale column moved
-    // to the known side, so no row observes the scale and the solve keeps it at 1.
-    if (!cfg.rows_correct_scale)
-      for (auto& r : rows) {
+    // The ground rows do not observe the scale (only height - camera height x scale): their scale
+    // column moves to the known side, at the current scale; the step lengths (hand-eye rows) keep
+    // theirs when rows_correct_scale is on (off: no row corrects it).
+    for (auto& r : rows)
+      if (r.ground || !cfg.rows_correct_scale) {
         r.b -= r.a(3) * scale;
         r.a(3) = 0;
       }

@@ -79,13 +79,16 @@ struct InitialExtrinsicConfig {
   // 6.02 -> 3.62 / 1.35 / 1.77 / 1.86 / 4.31 / 13.04 / 2.84 / 5.38 cm: the union plane's bias had been
   // offsetting the rotation's part (pitch x 10 m) and the scale trade; not re-measured with the scale held.
   bool pointwise_ground_rows = false;
-  // The translation solve also corrects the camera's metric scale (the LiDAR-chord scale, pipeline)
-  // from its ground and hand-eye rows. The ground rows observe height - (camera height) x scale, one
-  // direction, so a ground-row bias moved the scale with the height (sim car_rural seed 6: VO scale
-  // +0.29 %, correction 0.9885, i.e. 1.2 % wrong = 1.9 cm at the camera height). Off (tenth
-  // session): the scale stays as the chords gave it (scale_correction 1); sim rover_yard h 1.30 /
-  // 1.25 / 1.30 / 2.77 / 0.87 / -0.11 / 0.61 -> 0.61 / -0.10 / 0.40 / 0.39 / 0.01 / 0.16 / 0.16 cm.
-  bool rows_correct_scale = false;
+  // The camera's metric scale (the LiDAR-chord scale, pipeline) is corrected by the translation
+  // solve from the hand-eye rows' step lengths only. The ground rows never observe it: they see
+  // height - (camera height) x scale along one direction, so a ground-row bias moved the scale with
+  // the height (ninth session's rule; sim car_rural seed 6: VO scale +0.29 %, correction 0.9885,
+  // i.e. 1.2 % wrong = 1.9 cm at the camera height). Tenth session, sim h car_rural 1-8 2.93 / 1.30 /
+  // 1.11 / 1.18 / 2.64 / 8.53 / 3.40 / 6.02 -> 2.89 / -1.18 / 1.08 / 0.79 / 2.03 / 6.83 / 1.91 /
+  // 1.28 cm, rover_yard 1-7 1.30 / 1.25 / 1.30 / 2.77 / 0.87 / -0.11 / 0.61 -> 0.02 / -0.06 / 0.45 /
+  // 0.69 / -0.02 / -0.86 / 0.04 cm, KITTI 0.39 -> 0.15 cm. Off: no row corrects it (scale 1; car_rural
+  // about the same, KITTI 0.78 cm, CalibratorSynthetic.DegenerateOdometryStretch... 3.7 cm).
+  bool rows_correct_scale = true;
   double step_sigma_m = 0.01;            // hand-eye rows: sigma = step_sigma + step_sigma_rel·|p_l|
   double step_sigma_rel = 0.02;
   double prior_sigma_m = 0.5;            // zero prior on the lever arm: the variance reported along the
@@ -107,7 +110,7 @@ struct InitialExtrinsicConfig {
   // The joint solve's ground rows follow its rotation (JointGroundRow::from_points) instead of being
   // held at the alternation's. Off: measured (seventh session) rover_yard h 1.20 / 1.37 / 1.29 / 2.56 /
   // 1.11 cm against 1.13 / 1.39 / 1.34 / 2.62 / 1.24 off; cars mixed (rural seeds 1, 5 better, 2, 4 worse).
-  // Tenth session, with rows_correct_scale off: sim car_rural (40 scans, seeds 1-8) h 3.08 / -0.09 /
+  // Tenth session, with no row correcting the scale: sim car_rural (40 scans, seeds 1-8) h 3.08 / -0.09 /
   // 1.08 / 1.66 / 1.69 / 6.52 / 1.58 / 1.25 -> 1.02 / 2.70 / 0.73 / 0.49 / -0.45 / -0.54 / 1.73 /
   // 0.68 cm, rover_yard <= 0.64 cm either way, but KITTI h 0.78 -> 2.39 cm (above the paper's 1.80).
   bool joint_ground_rotation = false;

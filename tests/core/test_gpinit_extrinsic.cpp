@@ -278,25 +278,40 @@ TEST(GpinitInitialExtrinsic, GroundRowBiasDoesNotMoveTheChordScale) {
   // The camera's ground points sit 3 cm below the LiDAR ground they are compared with (two sensors
   // seeing different patches of uneven terrain: sim car_rural). The metric scale is right (the
   // LiDAR chords gave it). The ground rows observe height - (camera height) x scale along one
-  // direction, so a translation solve that also corrects the scale moves it with the bias; held,
-  // the scale stays the chords' and only the height takes the bias.
+  // direction; when they also corrected the scale (ninth session) this bias moved it by 0.08 %.
+  // Now only the step lengths correct it, so it stays and only the height takes the bias.
   const StraightDrive d = straight_drive(0, 0.0);
   std::vector<GpKeyframe> kfs = d.keyframes;
   for (auto& g : kfs) {
     const Vec3 down = -(g.T_world_camera.inverse().linear() * Vec3::UnitZ());
     for (auto& p : g.camera_ground) p += 0.03 * down;
   }
-  InitialExtrinsicConfig correcting;
-  correcting.rows_correct_scale = true;
-  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, correcting);
-  ASSERT_TRUE(r0.ok) << r0.reason;
-  EXPECT_GT(std::abs(r0.scale_correction - 1), 2e-4);  // premise: the bias reaches the scale (0.08 % here)
-  InitialExtrinsicConfig held;
-  held.rows_correct_scale = false;
-  const InitialExtrinsic r = solve_initial_extrinsic(kfs, held);
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
   ASSERT_TRUE(r.ok) << r.reason;
-  EXPECT_DOUBLE_EQ(r.scale_correction, 1.0);
+  EXPECT_LT(std::abs(r.scale_correction - 1), 2e-4) << r.scale_correction;
   const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
   EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5);
   EXPECT_LT(std::abs(e.translation.y()), 0.045);  // the 3 cm bias and no more
+}
+
+TEST(GpinitInitialExtrinsic, StepLengthsCorrectAWrongChordScale) {
+  // The camera side 2 % too long (a chord scale from few chords): the step lengths correct it;
+  // with rows_correct_scale off the scale stays as given.
+  const StraightDrive d = straight_drive(0, 0.0);
+  std::vector<GpKeyframe> kfs = d.keyframes;
+  for (auto& g : kfs) {
+    g.T_world_camera.translation() *= 1.02;
+    g.d_c *= 1.02;
+    for (auto& p : g.camera_ground) p *= 1.02;
+  }
+  const InitialExtrinsic r = solve_initial_extrinsic(kfs);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_NEAR(r.scale_correction, 1 / 1.02, 0.003);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
+  EXPECT_LT(std::abs(e.translation.y()), 0.015);
+  InitialExtrinsicConfig held;
+  held.rows_correct_scale = false;
+  const InitialExtrinsic h = solve_initial_extrinsic(kfs, held);
+  ASSERT_TRUE(h.ok) << h.reason;
+  EXPECT_DOUBLE_EQ(h.scale_correction, 1.0);
 }

@@ -85,7 +85,7 @@ struct CalibrateOptions {
   bool lever_arm_from_wobble = false;
   bool pointwise_ground = false;
   bool joint_ground_rotation = false;
-  bool rows_correct_scale = false;
+  bool hold_scale = false;
   double local_radius = -1;
   bool unsolved_sigma_from_data = false;
 };
@@ -113,7 +113,7 @@ int run(const CalibrateOptions& o) {
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
   if (o.pointwise_ground) cfg.initial_extrinsic.pointwise_ground_rows = true;
   if (o.joint_ground_rotation) cfg.initial_extrinsic.joint_ground_rotation = true;
-  if (o.rows_correct_scale) cfg.initial_extrinsic.rows_correct_scale = true;
+  if (o.hold_scale) cfg.initial_extrinsic.rows_correct_scale = false;
   if (o.local_radius > 0) cfg.initial_extrinsic.local_radius_m = o.local_radius;
   if (o.unsolved_sigma_from_data) cfg.initial_extrinsic.unsolved_variance_is_prior = false;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
@@ -240,8 +240,8 @@ const bool registered = galibr::tools::register_command(
                     "A/B: GP-init ground rows per camera point against the LiDAR plane at that point");
        app.add_flag("--joint-ground-rotation", o->joint_ground_rotation,
                     "A/B: GP-init's joint solve moves its ground rows with its rotation");
-       app.add_flag("--rows-correct-scale", o->rows_correct_scale,
-                    "A/B (the ninth session's rule): GP-init corrects the chord scale from its ground and hand-eye rows");
+       app.add_flag("--hold-scale", o->hold_scale,
+                    "A/B: GP-init keeps the chord scale (no correction from its step lengths either)");
        app.add_option("--local-radius", o->local_radius, "A/B: GP-init local LiDAR ground radius (m; default 1)");
        app.add_flag("--lever-arm-from-wobble", o->lever_arm_from_wobble,
                     "GP-init diagnostic: lever-arm directions solved from every rotation, gait/terrain wobble "

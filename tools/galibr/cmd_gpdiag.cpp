@@ -272,7 +272,7 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
 }
 
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
-        double corridor, double motion_chord, bool pointwise, bool joint_ground_rotation, bool rows_correct_scale) {
+        double corridor, double motion_chord, bool pointwise, bool joint_ground_rotation, bool hold_scale) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = "gp-init";
@@ -280,7 +280,7 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   cfg.ground_corridor.enabled = corridor > 0;
   cfg.initial_extrinsic.pointwise_ground_rows = pointwise;
   cfg.initial_extrinsic.joint_ground_rotation = joint_ground_rotation;
-  if (rows_correct_scale) cfg.initial_extrinsic.rows_correct_scale = true;
+  if (hold_scale) cfg.initial_extrinsic.rows_correct_scale = false;
   if (corridor > 0) cfg.ground_corridor.half_width_m = corridor;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   galibr::tools::feed_sequence(*seq, cal);
@@ -389,7 +389,7 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--motion-chord", *chord, "GP-init motion chord (s); < 0 = the calibrator's default");
        app.add_flag("--pointwise-ground", *pointwise, "GP-init ground rows per camera point (A/B)");
        app.add_flag("--joint-ground-rotation", *jgr, "GP-init joint solve moves its ground rows with its rotation (A/B)");
-       app.add_flag("--rows-correct-scale", *hold, "GP-init corrects the chord scale from its rows (the old rule; A/B)");
+       app.add_flag("--hold-scale", *hold, "GP-init keeps the chord scale (no correction from its step lengths; A/B)");
        return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *chord, *pointwise, *jgr, *hold); };
      }});
 
