@@ -11,6 +11,25 @@ namespace {
 
 double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
+// The LiDAR ground points of `kf` within sqrt(r2) of x measured across the index's up direction
+// (the cells around x's cell), into `nb`.
+void horizontal_neighbours(const GpKeyframe& kf, const GroundIndex& index, const Vec3& x, double r2,
+                           std::vector<int>& nb) {
+  std::int64_t xi, xj;
+  index.cell_of(x, &xi, &xj);
+  nb.clear();
+  for (std::int64_t di = -1; di <= 1; ++di)
+    for (std::int64_t dj = -1; dj <= 1; ++dj) {
+      const GroundIndex::Entry key{xi + di, xj + dj, -1};
+      const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
+      for (auto it = range.first; it != range.second; ++it) {
+        Vec3 dv = kf.lidar_ground[it->point] - x;
+        dv -= dv.dot(index.up) * index.up;
+        if (dv.squaredNorm() < r2) nb.push_back(it->point);
+      }
+    }
+}
+
 }  // namespace
 
 // Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): the LiDAR
@@ -30,20 +49,7 @@ bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec
   std::vector<double> weight(kf.lidar_ground.size(), 0.0);
   std::vector<int> nb;
   for (std::size_t c = 0; c < cam_pts_l.size(); ++c) {
-    const Vec3& x = cam_pts_l[c];
-    std::int64_t xi, xj;
-    index.cell_of(x, &xi, &xj);
-    nb.clear();
-    for (std::int64_t di = -1; di <= 1; ++di)
-      for (std::int64_t dj = -1; dj <= 1; ++dj) {
-        const GroundIndex::Entry key{xi + di, xj + dj, -1};
-        const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
-        for (auto it = range.first; it != range.second; ++it) {
-          Vec3 dv = kf.lidar_ground[it->point] - x;
-          dv -= dv.dot(up) * up;
-          if (dv.squaredNorm() < r2) nb.push_back(it->point);
-        }
-      }
+    horizontal_neighbours(kf, index, cam_pts_l[c], r2, nb);
     if (nb.empty()) continue;
     if (cam_used) (*cam_used)[c] = 1;
     for (int j : nb) {
@@ -87,20 +93,7 @@ bool pointwise_ground(const GpKeyframe& kf, GroundIndex& index, const std::vecto
   int used = 0;
   std::vector<int> nb;
   for (std::size_t c = 0; c < cam_pts_l.size(); ++c) {
-    const Vec3& x = cam_pts_l[c];
-    std::int64_t xi, xj;
-    index.cell_of(x, &xi, &xj);
-    nb.clear();
-    for (std::int64_t di = -1; di <= 1; ++di)
-      for (std::int64_t dj = -1; dj <= 1; ++dj) {
-        const GroundIndex::Entry key{xi + di, xj + dj, -1};
-        const auto range = std::equal_range(index.entries.begin(), index.entries.end(), key, GroundIndex::before);
-        for (auto it = range.first; it != range.second; ++it) {
-          Vec3 dv = kf.lidar_ground[it->point] - x;
-          dv -= dv.dot(up) * up;
-          if (dv.squaredNorm() < r2) nb.push_back(it->point);
-        }
-      }
+    horizontal_neighbours(kf, index, cam_pts_l[c], r2, nb);
     if (static_cast<int>(nb.size()) < min_pts) continue;
     Vec3 mean = Vec3::Zero();
     for (int j : nb) mean += kf.lidar_ground[j];
