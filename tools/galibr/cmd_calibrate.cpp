@@ -6,6 +6,7 @@
 #include "drivers/io/result_file.hpp"
 #include "drivers/io/png_encoder.hpp"
 #include "tools/galibr/command.hpp"
+#include "tools/galibr/lib/gpinit_options.hpp"
 #include "tools/galibr/lib/trajectory_writer.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -80,12 +81,9 @@ struct CalibrateOptions {
   double refine_accumulate = 0;
   bool no_top_edges = false;
   double gap_shift = -1;
-  double motion_chord = -1;
+  galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
-  bool pointwise_ground = false;
-  bool joint_ground_rotation = false;
-  bool hold_scale = false;
   double local_radius = -1;
   bool unsolved_sigma_from_data = false;
 };
@@ -108,12 +106,9 @@ int run(const CalibrateOptions& o) {
   if (o.refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = o.refine_accumulate;
   cfg.refine.use_top_silhouettes = !o.no_top_edges;
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
-  if (o.motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = o.motion_chord;
+  o.gp_init.apply(cfg.initial_extrinsic);
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
-  if (o.pointwise_ground) cfg.initial_extrinsic.pointwise_ground_rows = true;
-  if (o.joint_ground_rotation) cfg.initial_extrinsic.joint_ground_rotation = true;
-  if (o.hold_scale) cfg.initial_extrinsic.rows_correct_scale = false;
   if (o.local_radius > 0) cfg.initial_extrinsic.local_radius_m = o.local_radius;
   if (o.unsolved_sigma_from_data) cfg.initial_extrinsic.unsolved_variance_is_prior = false;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
@@ -230,18 +225,10 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--refine-gap-shift", o->gap_shift,
                       "Refinement: move each occlusion edge point outward by this fraction of the local sampling "
                       "gap (OcclusionEdgeConfig::gap_shift_fraction; negative = default)");
-       app.add_option("--motion-chord", o->motion_chord,
-                      "GP-init: motion rows over keyframe chords of at least this duration (s) "
-                      "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
+       galibr::tools::add_gpinit_options(app, o->gp_init);
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
                       "duration (s) (pipeline.scale_chord_s; < 0 = default, 0 = consecutive keyframes)");
-       app.add_flag("--pointwise-ground", o->pointwise_ground,
-                    "A/B: GP-init ground rows per camera point against the LiDAR plane at that point");
-       app.add_flag("--joint-ground-rotation", o->joint_ground_rotation,
-                    "A/B: GP-init's joint solve moves its ground rows with its rotation");
-       app.add_flag("--hold-scale", o->hold_scale,
-                    "A/B: GP-init keeps the chord scale (no correction from its step lengths either)");
        app.add_option("--local-radius", o->local_radius, "A/B: GP-init local LiDAR ground radius (m; default 1)");
        app.add_flag("--lever-arm-from-wobble", o->lever_arm_from_wobble,
                     "GP-init diagnostic: lever-arm directions solved from every rotation, gait/terrain wobble "

@@ -19,6 +19,7 @@
 #include "drivers/dataset.hpp"
 #include "tools/galibr/command.hpp"
 #include "tools/galibr/lib/feed_sequence.hpp"
+#include "tools/galibr/lib/gpinit_options.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -272,15 +273,12 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
 }
 
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
-        double corridor, double motion_chord, bool pointwise, bool joint_ground_rotation, bool hold_scale) {
+        double corridor, const galibr::tools::GpInitOptions& gp_options) {
   auto seq = galibr::drivers::open_sequence(dataset);
   galibr::CalibratorConfig cfg;
   cfg.stop_after = "gp-init";
-  if (motion_chord >= 0) cfg.initial_extrinsic.motion_chord_s = motion_chord;
+  gp_options.apply(cfg.initial_extrinsic);
   cfg.ground_corridor.enabled = corridor > 0;
-  cfg.initial_extrinsic.pointwise_ground_rows = pointwise;
-  cfg.initial_extrinsic.joint_ground_rotation = joint_ground_rotation;
-  if (hold_scale) cfg.initial_extrinsic.rows_correct_scale = false;
   if (corridor > 0) cfg.ground_corridor.half_width_m = corridor;
   galibr::Calibrator cal(cfg, seq->intrinsics());
   galibr::tools::feed_sequence(*seq, cal);
@@ -376,21 +374,15 @@ const bool registered = galibr::tools::register_command(
        auto seed = std::make_shared<int>(1);
        auto frames = std::make_shared<int>(0);
        auto corridor = std::make_shared<double>(0.0);
-       auto chord = std::make_shared<double>(-1.0);
-       auto pointwise = std::make_shared<bool>(false);
-       auto jgr = std::make_shared<bool>(false);
-       auto hold = std::make_shared<bool>(false);
+       auto gp_options = std::make_shared<galibr::tools::GpInitOptions>();
        app.add_option("dataset", *dataset, "The simulation's kitti folder")->required();
        app.add_option("--preset", *preset, "Simulator preset it was made with")->required();
        app.add_option("--seed", *seed, "Simulator seed it was made with")->required();
        app.add_option("--frames", *frames, "Scans it was made with (0 = preset default)");
        app.add_option("--points", *points, "Write every camera ground inlier with its truth to this file");
        app.add_option("--corridor", *corridor, "Ground corridor half-width (m); 0 = off (the calibrator's default)")->capture_default_str();
-       app.add_option("--motion-chord", *chord, "GP-init motion chord (s); < 0 = the calibrator's default");
-       app.add_flag("--pointwise-ground", *pointwise, "GP-init ground rows per camera point (A/B)");
-       app.add_flag("--joint-ground-rotation", *jgr, "GP-init joint solve moves its ground rows with its rotation (A/B)");
-       app.add_flag("--hold-scale", *hold, "GP-init keeps the chord scale (no correction from its step lengths; A/B)");
-       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *chord, *pointwise, *jgr, *hold); };
+       galibr::tools::add_gpinit_options(app, *gp_options);
+       return [=] { return run(*dataset, *preset, *seed, *frames, *points, *corridor, *gp_options); };
      }});
 
 }  // namespace

@@ -1,0 +1,24 @@
+#include "tools/galibr/lib/gpinit_options.hpp"
+
+namespace galibr::tools {
+
+void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
+  if (motion_chord >= 0) cfg.motion_chord_s = motion_chord;
+  if (pointwise_ground) cfg.pointwise_ground_rows = true;
+  if (joint_ground_rotation) cfg.joint_ground_rotation = true;
+  if (hold_scale) cfg.rows_correct_scale = false;
+}
+
+void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
+  app.add_option("--motion-chord", o.motion_chord,
+                 "GP-init: motion rows over keyframe chords of at least this duration (s) "
+                 "(initial_extrinsic.motion_chord_s; < 0 = default, 0 = consecutive keyframes)");
+  app.add_flag("--pointwise-ground", o.pointwise_ground,
+               "A/B: GP-init ground rows per camera point against the LiDAR plane at that point");
+  app.add_flag("--joint-ground-rotation", o.joint_ground_rotation,
+               "A/B: GP-init's joint solve moves its ground rows with its rotation");
+  app.add_flag("--hold-scale", o.hold_scale,
+               "A/B: GP-init keeps the chord scale (no correction from its step lengths either)");
+}
+
+}  // namespace galibr::tools
