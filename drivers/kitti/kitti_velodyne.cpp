@@ -9,17 +9,19 @@
 namespace galibr::drivers {
 
 namespace {
-float time_from_azimuth(double azimuth, double period_s) {
-  constexpr double kTwoPi = 6.283185307179586;
-  double frac = 0.5 - azimuth / kTwoPi;
-  if (frac < 0) frac = 0;
-  if (frac >= 1) frac = std::nextafter(1.0, 0.0);
-  return static_cast<float>(frac * period_s);
+// Fraction of the sweep at which a point at this azimuth was measured: the HDL-64 starts and ends
+// behind the car (azimuth ±π) and turns clockwise seen from above, so the front (0) is mid-sweep.
+double sweep_fraction(double azimuth) {
+  constexpr double kInvTwoPi = 0.15915494309189535;
+  const double frac = 0.5 - azimuth * kInvTwoPi;
+  if (frac < 0) return 0;
+  if (frac >= 1) return std::nextafter(1.0, 0.0);
+  return frac;
 }
 }  // namespace
 
 float kitti_point_time(float x, float y, double period_s) {
-  return time_from_azimuth(std::atan2(static_cast<double>(y), static_cast<double>(x)), period_s);
+  return static_cast<float>(sweep_fraction(std::atan2(static_cast<double>(y), static_cast<double>(x))) * period_s);
 }
 
 LidarScan read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_ns,
@@ -54,6 +56,8 @@ void read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_n
     std::memcpy(v, bytes.data() + 16 * i, sizeof v);
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
       throw InputError(path.string(), "point " + std::to_string(i) + " is not finite");
+    // Double atan2 on purpose: single precision (1 ulp ~ 1e-8 s of the sweep) moved KITTI's GP-init
+    // height by 3 mm through discrete choices downstream; keep the reader's output reproducible.
     const double azimuth = std::atan2(static_cast<double>(v[1]), static_cast<double>(v[0]));  // once per point
     const auto az = static_cast<float>(azimuth);
     if (i > 0) {
@@ -69,11 +73,10 @@ void read_kitti_velodyne(const std::filesystem::path& path, std::int64_t stamp_n
     p.y = v[1];
     p.z = v[2];
     p.intensity = v[3];
-    p.time_s = time_from_azimuth(azimuth, period_s);
+    const double frac = sweep_fraction(azimuth);
+    p.time_s = static_cast<float>(frac * period_s);
     p.ring = static_cast<std::uint16_t>(ring);
-    const double frac = period_s > 0 ? p.time_s / period_s : 0.0;
-    p.column = static_cast<std::uint16_t>(
-        std::min<double>(kHdl64Columns - 1, std::floor(frac * kHdl64Columns)));
+    p.column = static_cast<std::uint16_t>(std::min(kHdl64Columns - 1, static_cast<int>(frac * kHdl64Columns)));
   }
 }
 
