@@ -108,6 +108,13 @@ Trajectory::Trajectory(const MotionConfig& config, PlanarPath path, const Terrai
   for (double& p : gait_phase_) p = rng.uniform(0, kTwoPi);
 }
 
+Mat3 lidar_mount_rotation(const MotionConfig& config) {
+  // Ry(pitch)·Rx(roll): the order of the ground-truth roll/pitch (core/sim/ground_truth.hpp), so a
+  // level body on flat ground reports exactly the mount's angles.
+  return (Eigen::AngleAxisd(config.lidar_pitch, Vec3::UnitY()) * Eigen::AngleAxisd(config.lidar_roll, Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
 Isometry3 Trajectory::pose(double t) const {
   const PlanarPath::State s = path_.at(t);
   const Vec3 f(std::cos(s.yaw), std::sin(s.yaw), 0), l(-std::sin(s.yaw), std::cos(s.yaw), 0);
@@ -132,7 +139,7 @@ Isometry3 Trajectory::pose(double t) const {
   const double bob = cfg_.gait_bob_amplitude * std::sin(2 * wg * t + gait_phase_[2]);
   const Mat3 R_gait = (Eigen::AngleAxisd(roll, Vec3::UnitX()) * Eigen::AngleAxisd(pitch, Vec3::UnitY())).toRotationMatrix();
   Isometry3 T = Isometry3::Identity();
-  T.linear() = R_align * R_gait;
+  T.linear() = R_align * R_gait * lidar_mount_rotation(cfg_);
   T.translation() = Vec3(s.x, s.y, z_mean) + n * (cfg_.sensor_height + bob);
   return T;
 }

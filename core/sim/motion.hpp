@@ -21,6 +21,9 @@ struct MotionConfig {
   // Footprint laid on the terrain (m): distance between front and back feet/axles, left-right.
   double footprint_length = 0.6, footprint_width = 0.35;
   double sensor_height = 0.55;  // LiDAR origin above the footprint's mean ground height (m)
+  // LiDAR mount on the body (rad): 0 = level; pitch > 0 tilts it nose-down (about the body's y axis),
+  // roll > 0 right side down (about x). The camera's mount is drawn relative to the body.
+  double lidar_pitch = 0.0, lidar_roll = 0.0;
   // Gait (quadruped); zero for a car.
   double gait_frequency = 2.0;      // Hz
   double gait_roll_amplitude = 0.035;   // rad
@@ -29,6 +32,9 @@ struct MotionConfig {
   // Car body roll per lateral acceleration (rad per m/s^2).
   double roll_per_lateral_accel = 0.0;
 };
+
+// R_body_lidar of the LiDAR mount above (Ry(pitch)·Rx(roll)).
+Mat3 lidar_mount_rotation(const MotionConfig& config);
 
 // Planar path: x, y, yaw over time (t in seconds from the first scan).
 class PlanarPath {

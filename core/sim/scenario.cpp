@@ -68,7 +68,11 @@ std::unique_ptr<Scenario> make_scenario(const SimPreset& preset, std::uint64_t s
   }
   s->camera.intrinsics = preset.camera;
   s->camera.noise_sigma = std::hypot(preset.camera_noise_sigma, degradation.extra_noise_sigma);
-  s->T_camera_lidar = draw_extrinsic(preset.mount, seed);
+  // The camera is mounted on the body (drawn relative to a level LiDAR); a tilted LiDAR mount
+  // (MotionConfig::lidar_pitch / lidar_roll) enters the extrinsic: T_camera_lidar = T_camera_body * R_body_lidar.
+  Isometry3 T_body_lidar = Isometry3::Identity();
+  T_body_lidar.linear() = lidar_mount_rotation(preset.motion);
+  s->T_camera_lidar = draw_extrinsic(preset.mount, seed) * T_body_lidar;
   s->T_origin = s->sim_T_lidar(s->scan_stamps_ns.front());
   return s;
 }

@@ -164,5 +164,32 @@ TEST(SimDeterminism, SameSeedSameScanDifferentSeedDifferentScan) {
   EXPECT_FALSE(a->T_camera_lidar.matrix().isApprox(c->T_camera_lidar.matrix(), 1e-6));
 }
 
+
+TEST(SimLidarMount, TiltedLidarSeesTheGroundTiltedAndTheCameraStaysOnTheBody) {
+  constexpr double kPi = 3.14159265358979323846;
+  // A level body on flat ground; the LiDAR mounted 12 deg nose-down and 4 deg rolled.
+  SimPreset p = make_preset("quadruped_forest");
+  p.terrain.relief_amplitude = p.terrain.roughness_amplitude = p.terrain.slope_x = 0;
+  p.motion.gait_roll_amplitude = p.motion.gait_pitch_amplitude = p.motion.gait_bob_amplitude = 0;
+  p.world.margin = 10;
+  p.world.natural.trees_per_100m2 = p.world.natural.rocks_per_100m2 = p.world.natural.bushes_per_100m2 = 0;
+  p.world.natural.poles_per_100m2 = 0;
+  const auto level = make_scenario(p, 5, 2);
+  p.motion.lidar_pitch = 12.0 * kPi / 180.0;
+  p.motion.lidar_roll = 4.0 * kPi / 180.0;
+  const auto tilted = make_scenario(p, 5, 2);
+  const std::int64_t t = tilted->t0_ns + 50'000'000;
+  const GroundSample g = ground_truth(tilted->world, tilted->sim_T_lidar(t), 3.0);
+  EXPECT_NEAR(g.pitch, p.motion.lidar_pitch, 1e-9);
+  EXPECT_NEAR(g.roll, p.motion.lidar_roll, 1e-9);
+  EXPECT_NEAR(g.height, p.motion.sensor_height, 1e-6);  // rotated about its own origin
+  // The camera is where it was on the body; the extrinsic carries the LiDAR's tilt.
+  const Isometry3 dc = level->sim_T_camera(t).inverse() * tilted->sim_T_camera(t);
+  EXPECT_LT(dc.translation().norm(), 1e-9);
+  EXPECT_LT(Eigen::AngleAxisd(dc.linear()).angle(), 1e-9);
+  const Mat3 R_lidar_tilt = level->T_camera_lidar.linear().transpose() * tilted->T_camera_lidar.linear();
+  EXPECT_LT((R_lidar_tilt - lidar_mount_rotation(p.motion)).norm(), 1e-9);
+}
+
 }  // namespace
 }  // namespace galibr::sim

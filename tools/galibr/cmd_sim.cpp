@@ -37,6 +37,11 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--frames", opt->frames, "LiDAR scans (0 = preset default)")->capture_default_str();
        app.add_option("--threads", opt->threads, "worker threads (output does not depend on it)")->capture_default_str();
        app.add_flag("!--no-kitti", opt->kitti, "skip the KITTI layout");
+       app.add_option("--lidar-pitch", opt->lidar_pitch_deg,
+                      "LiDAR mounted tilted nose-down by this many degrees on the body (the camera stays)")
+           ->capture_default_str()->check(CLI::Range(-30.0, 30.0));
+       app.add_option("--lidar-roll", opt->lidar_roll_deg, "LiDAR mounted rolled right side down by this many degrees")
+           ->capture_default_str()->check(CLI::Range(-30.0, 30.0));
        app.add_flag("!--no-recording", opt->recording, "skip the Ouster recording");
        // Degraded data (core/sim/degradation.hpp); all off by default.
        auto bump_rot = std::make_shared<std::vector<double>>();

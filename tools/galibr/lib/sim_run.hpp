@@ -24,6 +24,8 @@ struct SimOptions {
   bool kitti = true;
   bool recording = true;
   sim::Degradation degradation;  // off by default (see core/sim/degradation.hpp)
+  // LiDAR mount on the body, overriding the preset's (level) one: see sim::MotionConfig.
+  double lidar_pitch_deg = 0.0, lidar_roll_deg = 0.0;
 };
 
 struct SimSummary {
