@@ -25,6 +25,8 @@
 #   noise - image noise sigma 6 grey levels and a per-frame gain in [0.7, 1.3]
 #   offset - every image exposed 8 ms after its stamp (--time-offset 0.008); the row prints the
 #           refinement's time-offset estimate and sigma
+#   tilt  - not a degradation but another mount: the LiDAR mounted 8 deg nose-down and 3 deg rolled on
+#           the body, the camera where it was (--lidar-pitch 8 --lidar-roll 3)
 set -euo pipefail
 BUILD=${1:-build}
 SEEDS=${2:-"1 2 3 4 5"}
@@ -44,7 +46,8 @@ degrade_flags() {  # $1 = degradation name, $2 = scans of the run
     bump) echo --bump-time "$(python3 -c "print($2 * 0.05)")" --bump-rotation 1.5 0 1.0 --bump-translation 0.06 0 0 ;;
     noise) echo --image-noise 6 --gain-jitter 0.3 ;;
     offset) echo --time-offset 0.008 ;;
-    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise offset)" >&2; exit 2 ;;
+    tilt) echo --lidar-pitch 8 --lidar-roll 3 ;;
+    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise offset tilt)" >&2; exit 2 ;;
   esac
 }
 default_frames() { case "$1" in quadruped_*) echo 120 ;; car_rural) echo 100 ;; *) echo 150 ;; esac; }
