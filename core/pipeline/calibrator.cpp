@@ -5,6 +5,7 @@
 #include "core/gpinit/lidar_frontend.hpp"
 #include "core/gpinit/metric_scale.hpp"
 #include "core/gpinit/motion_direction.hpp"
+#include "core/refine/elsed_detector.hpp"
 #include "core/refine/ground_agreement.hpp"
 #include "core/refine/time_offset_confound.hpp"
 
@@ -769,8 +770,17 @@ void Calibrator::add_frame(const CameraFrame& frame) {
   else if (frame.image.channels() == 4) cv::cvtColor(frame.image, gray, cv::COLOR_BGRA2GRAY);
   else gray = frame.image;
   ++impl_->prog.frames;
-  if (impl_->sfm->process(frame.stamp_ns, frame.index, gray))
-    impl_->window_images[frame.index] = Impl::KeyframeImage{frame.stamp_ns, frame.image.clone()};
+  if (!impl_->sfm->process(frame.stamp_ns, frame.index, gray)) return;
+  // Keyframe images wait for the refinement, which only detects edges in them: kept gray with the
+  // edge detector's own conversion (its segments are those of the colour image; a third of the memory).
+  cv::Mat kept;
+  if (frame.image.channels() == 1) {
+    kept = frame.image.clone();
+  } else {
+    kept.create(frame.image.rows, frame.image.cols, CV_8UC1);
+    refine::elsed_gray(frame.image, kept);
+  }
+  impl_->window_images[frame.index] = Impl::KeyframeImage{frame.stamp_ns, kept};
 }
 
 void Calibrator::step() { impl_->step(); }

@@ -440,6 +440,16 @@ bool ElsedDetector::validate_segment(const LineSegment& s, float* salience) cons
   return in > out;
 }
 
+void elsed_gray(const cv::Mat& bgr, cv::Mat& gray) {
+  const int cn = bgr.channels();
+  for (int y = 0; y < bgr.rows; ++y) {
+    const std::uint8_t* s = bgr.ptr<std::uint8_t>(y);
+    std::uint8_t* d = gray.ptr<std::uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, s += cn)
+      d[x] = static_cast<std::uint8_t>((29 * s[0] + 150 * s[1] + 77 * s[2] + 128) >> 8);
+  }
+}
+
 const std::vector<LineSegment>& ElsedDetector::detect(const cv::Mat& image) {
   segments_.clear();
   segments_dropped_ = 0;
@@ -452,13 +462,7 @@ const std::vector<LineSegment>& ElsedDetector::detect(const cv::Mat& image) {
     gray = image;
   } else if (image.type() == CV_8UC3 || image.type() == CV_8UC4) {
     gray = gray_buffer_(cv::Rect(0, 0, width_, height_));
-    const int cn = image.channels();
-    for (int y = 0; y < height_; ++y) {
-      const std::uint8_t* s = image.ptr<std::uint8_t>(y);
-      std::uint8_t* d = gray.ptr<std::uint8_t>(y);
-      for (int x = 0; x < width_; ++x, s += cn)
-        d[x] = static_cast<std::uint8_t>((29 * s[0] + 150 * s[1] + 77 * s[2] + 128) >> 8);
-    }
+    elsed_gray(image, gray);
   } else {
     return segments_;
   }

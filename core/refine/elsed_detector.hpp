@@ -37,6 +37,11 @@ struct LineSegment {
   float length() const;
 };
 
+// The detector's own BGR(A) -> gray conversion, (29 B + 150 G + 77 R + 128) >> 8, into `gray`
+// (same size, CV_8UC1, already allocated by the caller). A caller that keeps images for later
+// detection can keep them gray with this and get the same segments as from the colour image.
+void elsed_gray(const cv::Mat& bgr, cv::Mat& gray);
+
 class ElsedDetector {
  public:
   ElsedDetector(const ElsedConfig& config, int max_width, int max_height);
