@@ -117,8 +117,8 @@ int run(const CalibrateOptions& o) {
   std::size_t nf = seq->info().frame_count;
   if (max_frames > 0) nf = std::min<std::size_t>(nf, static_cast<std::size_t>(max_frames));
   std::size_t si = 0, fi = 0;
-  double t_lidar = 0, t_camera = 0, t_step = 0;
-  double c_lidar = 0, c_camera = 0, c_step = 0;  // process CPU time (wall above is inflated on a busy machine)
+  double t_lidar = 0, t_camera = 0, t_step = 0, t_read = 0;
+  double c_lidar = 0, c_camera = 0, c_step = 0, c_read = 0;  // process CPU time (wall above is inflated on a busy machine)
   auto cpu = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
   const std::int64_t last_frame_stamp = nf ? seq->frame_stamp_ns(nf - 1) : 0;
   std::fprintf(stderr, "calibrate: %s (%s): %zu scans, %zu frames%s\n", dataset.c_str(),
@@ -130,14 +130,22 @@ int run(const CalibrateOptions& o) {
     const bool take_scan = si < ns && (fi >= nf || seq->lidar_stamp_ns(si) <= seq->frame_stamp_ns(fi));
     if (take_scan) {
       if (fi >= nf && seq->lidar_stamp_ns(si) > last_frame_stamp + 1'000'000'000LL) break;
+      const auto r0 = Clock::now();
+      const double cr0 = cpu();
       seq->read_lidar(si++, scan);
+      t_read += seconds(Clock::now() - r0);
+      c_read += cpu() - cr0;
       const auto t0 = Clock::now();
       const double c0 = cpu();
       cal.add_scan(scan);
       t_lidar += seconds(Clock::now() - t0);
       c_lidar += cpu() - c0;
     } else {
+      const auto r0 = Clock::now();
+      const double cr0 = cpu();
       const galibr::CameraFrame frame = seq->frame(fi++);
+      t_read += seconds(Clock::now() - r0);
+      c_read += cpu() - cr0;
       const auto t0 = Clock::now();
       const double c0 = cpu();
       cal.add_frame(frame);
@@ -174,6 +182,9 @@ int run(const CalibrateOptions& o) {
   r.timings_s["lidar_cpu"] = c_lidar;
   r.timings_s["camera_cpu"] = c_camera;
   r.timings_s["gp_init_cpu"] = c_step + c_finish - c_refine;
+  r.timings_s["read"] = t_read;  // decoding the scans and images from disk
+  r.timings_s["read_cpu"] = c_read;
+  r.timings_s["total_cpu"] = cpu();  // the whole process so far, start-up included
   galibr::drivers::write_result_file(out, r);
   const auto p = cal.progress();
   std::fprintf(stderr,
@@ -181,8 +192,10 @@ int run(const CalibrateOptions& o) {
                "refinement %.2f s\n",
                galibr::to_string(r.status), galibr::to_string(r.reason_code), r.reason.c_str(), r.stage.c_str(),
                p.keyframes, t_lidar, t_camera, t_step + t_finish - t_refine, t_refine);
-  std::fprintf(stderr, "calibrate: CPU time: lidar %.2f s, camera %.2f s, gp-init %.2f s, refinement %.2f s\n", c_lidar,
-               c_camera, c_step + c_finish - c_refine, c_refine);
+  std::fprintf(stderr,
+               "calibrate: CPU time: reading %.2f s, lidar %.2f s, camera %.2f s, gp-init %.2f s, refinement %.2f s; "
+               "process %.2f s\n",
+               c_read, c_lidar, c_camera, c_step + c_finish - c_refine, c_refine, cpu());
   if (r.quality.count("refine_time_offset_ms") != 0)
     std::fprintf(stderr, "calibrate: LiDAR-camera time offset (refined, points at image stamp + dt): %.2f +- %.2f ms\n",
                  r.quality["refine_time_offset_ms"], r.quality["refine_time_offset_sigma_ms"]);
