@@ -140,6 +140,9 @@ try:
         if "refine_time_offset_ms" in q:
             row["dt_ms"] = [float(q["refine_time_offset_ms"]), float(q.get("refine_time_offset_sigma_ms", -1))]
         row["halves_cm_deg"] = [100 * float(q.get("refine_subset_translation_m", -0.01)), float(q.get("refine_subset_rotation_deg", -1))]
+        if "gpinit_sigma_0" in q:  # GP-init's own sigma (camera axes like the errors)
+            row["init_sigma_cm_deg"] = [100 * float(q["gpinit_sigma_%d" % i]) for i in range(3)] + \
+                                       [math.degrees(float(q["gpinit_sigma_%d" % i])) for i in range(3, 6)]
         row["sigma_cm_deg"] = [100 * float(q.get("refine_sigma_%d" % i, -0.01)) for i in range(3)] + \
                               [math.degrees(float(q.get("refine_sigma_%d" % i, -1))) for i in range(3, 6)]
     if os.path.exists(d + ".eval_after.json"):  # bumped: score against the nearer of the two truths
@@ -160,7 +163,7 @@ PY
   done
 done
 python3 - "$ROWS" <<'PY'
-import json, sys, statistics as st
+import json, math, sys, statistics as st
 rows = [json.loads(l) for l in open(sys.argv[1])]
 def wrong(e): return max(e[:3]) > 5.0 or max(e[3:]) > 1.0
 f6 = lambda e: " ".join("%6.2f" % v for v in e) if e else "     -" * 6
@@ -187,6 +190,15 @@ if signed:  # the bias per axis: the refined extrinsic's signed error, confirmed
     print("\nrefined (confirmed or not), signed error per axis over %d runs (x y z cm, roll pitch yaw deg):" % len(signed))
     print("  median %s\n  mean   %s" % (" ".join("%+6.2f" % st.median([e[a] for e in signed]) for a in range(6)),
                                       " ".join("%+6.2f" % st.mean([e[a] for e in signed]) for a in range(6))))
+ratios = [[r["init"][a] / r["init_sigma_cm_deg"][a] for a in range(6)] for r in rows
+          if r.get("init") and min(r.get("init_sigma_cm_deg", [0])) > 0]
+if ratios:  # is GP-init's sigma honest? |error| / sigma ~ |N(0,1)|: median 0.67, beyond 3 in 0.3 %
+    q90 = lambda v: sorted(v)[min(len(v) - 1, max(0, math.ceil(0.9 * len(v)) - 1))]  # nearest rank
+    print("\nGP-init |error| / its sigma per axis over %d runs (x y z, roll pitch yaw; honest: median ~0.67):" % len(ratios))
+    print("  median %s\n  90 %%   %s\n  > 3    %s" % (
+        " ".join("%6.2f" % st.median([e[a] for e in ratios]) for a in range(6)),
+        " ".join("%6.2f" % q90([e[a] for e in ratios]) for a in range(6)),
+        " ".join("%6d" % sum(1 for e in ratios if e[a] > 3) for a in range(6))))
 print("\nconverged runs: median / worst |error| per axis (x y z cm, roll pitch yaw deg)")
 total_wrong = 0
 groups = sorted(set(r["preset"] for r in rows))

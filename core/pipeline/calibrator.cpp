@@ -519,6 +519,8 @@ struct Calibrator::Impl {
     result.T_camera_lidar_init = gp.T_camera_lidar;
     result.T_camera_lidar = gp.T_camera_lidar;
     result.sigma = gp.sigma;
+    // GP-init's sigma stays in the result after a converged refinement replaces `sigma`.
+    for (std::size_t i = 0; i < 6; ++i) result.quality["gpinit_sigma_" + std::to_string(i)] = gp.sigma[i];
     result.translation_source = gp.translation_source;
     result.stage = "gp-init";
     // GP-init's own gates.
