@@ -12,6 +12,7 @@ FeatureTracker::FeatureTracker(const FeatureTrackerConfig& config) : config_(con
 
 void FeatureTracker::reset() {
   prev_pyramid_.clear();
+  pyramid_.clear();
   features_.clear();
   share_.clear();
 }
@@ -19,40 +20,37 @@ void FeatureTracker::reset() {
 const std::vector<Feature>& FeatureTracker::process(const cv::Mat& gray) {
   CV_Assert(gray.type() == CV_8UC1);
   const cv::Size win(config_.window_px, config_.window_px);
-  std::vector<cv::Mat> pyramid;
-  cv::buildOpticalFlowPyramid(gray, pyramid, win, config_.pyramid_levels, true);
+  // pyramid_ reuses the buffers of the pyramid two frames back (same size: no reallocation).
+  cv::buildOpticalFlowPyramid(gray, pyramid_, win, config_.pyramid_levels, true);
   if (!prev_pyramid_.empty() && !features_.empty()) {
-    std::vector<cv::Point2f> prev, next, back;
-    prev.reserve(features_.size());
-    for (const auto& f : features_) prev.push_back(f.px);
-    std::vector<unsigned char> st, st_back;
-    std::vector<float> err;
+    prev_.clear();
+    for (const auto& f : features_) prev_.push_back(f.px);
     const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.lk_iterations, 0.03);
-    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, prev, next, st, err, win,
+    // No error output: OpenCV then skips its per-point residual pass (unused here).
+    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid_, prev_, next_, status_, cv::noArray(), win,
                              config_.pyramid_levels, term);
-    back = prev;
-    cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid_, next, back, st_back, err, win,
+    back_.assign(prev_.begin(), prev_.end());
+    cv::calcOpticalFlowPyrLK(pyramid_, prev_pyramid_, next_, back_, status_back_, cv::noArray(), win,
                              config_.pyramid_levels, term, cv::OPTFLOW_USE_INITIAL_FLOW);
     const double max_fb2 = config_.max_fb_error_px * config_.max_fb_error_px;
-    std::vector<Feature> kept;
-    kept.reserve(features_.size());
+    std::size_t kept = 0;  // compacted in place (order kept)
     for (std::size_t i = 0; i < features_.size(); ++i) {
-      if (!st[i] || !st_back[i]) continue;
-      const cv::Point2f d = back[i] - prev[i];
+      if (!status_[i] || !status_back_[i]) continue;
+      const cv::Point2f d = back_[i] - prev_[i];
       if (d.dot(d) > max_fb2) continue;
-      const cv::Point2f& p = next[i];
+      const cv::Point2f& p = next_[i];
       if (p.x < 1 || p.y < 1 || p.x > gray.cols - 2 || p.y > gray.rows - 2) continue;
-      Feature f = features_[i];
+      if (kept != i) features_[kept] = features_[i];
+      Feature& f = features_[kept++];
       f.px = p;
       ++f.age;
-      kept.push_back(f);
     }
-    features_.swap(kept);
+    features_.resize(kept);
   } else {
     features_.clear();
   }
   detect(gray);
-  prev_pyramid_.swap(pyramid);
+  prev_pyramid_.swap(pyramid_);
   return features_;
 }
 
@@ -122,16 +120,21 @@ void FeatureTracker::detect(const cv::Mat& gray) {
     const int x0 = std::max(border, cx * gray.cols / gc), x1 = std::min(gray.cols - border, (cx + 1) * gray.cols / gc);
     const int y0 = std::max(border, cy * gray.rows / gr), y1 = std::min(gray.rows - border, (cy + 1) * gray.rows / gr);
     if (x1 <= x0 || y1 <= y0) continue;
-    // The cell with a margin (eigenvalues, maxima and the LK-window gradients need neighbours).
-    const cv::Rect roi(cv::Point(std::max(0, x0 - margin), std::max(0, y0 - margin)),
-                       cv::Point(std::min(gray.cols, x1 + margin), std::min(gray.rows, y1 + margin)));
+    // The cell with a margin: the LK-window gradients need half a window around a corner; the
+    // eigenvalues need 2 px (the 3x3 block sum is extrapolated in the ROI's outermost pixel, the
+    // 3x3 maximum reads one pixel beyond the cell; the Sobel reads the image outside the ROI).
+    auto with_margin = [&](int m) {
+      return cv::Rect(cv::Point(std::max(0, x0 - m), std::max(0, y0 - m)),
+                      cv::Point(std::min(gray.cols, x1 + m), std::min(gray.rows, y1 + m)));
+    };
+    const cv::Rect roi = with_margin(margin), eroi = with_margin(2);
     const cv::Mat g = gray(roi);
-    cv::cornerMinEigenVal(g, eigen_, 3, 3);
+    cv::cornerMinEigenVal(gray(eroi), eigen_, 3, 3);
     cv::dilate(eigen_, dilated_, cv::Mat());
     float cell_max = 0;
     for (int y = y0; y < y1; ++y) {
-      const float* e = eigen_.ptr<float>(y - roi.y);
-      for (int x = x0; x < x1; ++x) cell_max = std::max(cell_max, e[x - roi.x]);
+      const float* e = eigen_.ptr<float>(y - eroi.y);
+      for (int x = x0; x < x1; ++x) cell_max = std::max(cell_max, e[x - eroi.x]);
     }
     if (cell_max < config_.min_eigen) {
       barren_[c] = config_.barren_recheck_frames;  // nothing trackable here: look again later
@@ -144,10 +147,10 @@ void FeatureTracker::detect(const cv::Mat& gray) {
     const float thr = std::max(static_cast<float>(config_.quality_level) * cell_max, static_cast<float>(config_.min_eigen));
     candidates_.clear();
     for (int y = y0; y < y1; ++y) {
-      const float* e = eigen_.ptr<float>(y - roi.y);
-      const float* d = dilated_.ptr<float>(y - roi.y);
+      const float* e = eigen_.ptr<float>(y - eroi.y);
+      const float* d = dilated_.ptr<float>(y - eroi.y);
       for (int x = x0; x < x1; ++x)
-        if (e[x - roi.x] >= thr && e[x - roi.x] == d[x - roi.x]) candidates_.push_back(Candidate{e[x - roi.x], x, y});
+        if (e[x - eroi.x] >= thr && e[x - eroi.x] == d[x - eroi.x]) candidates_.push_back(Candidate{e[x - eroi.x], x, y});
     }
     std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
     int got = 0;

@@ -50,7 +50,9 @@ class FeatureTracker {
  private:
   void detect(const cv::Mat& gray);
   FeatureTrackerConfig config_;
-  std::vector<cv::Mat> prev_pyramid_;
+  std::vector<cv::Mat> prev_pyramid_, pyramid_;
+  std::vector<cv::Point2f> prev_, next_, back_;          // per-frame LK buffers (kept: no reallocation)
+  std::vector<unsigned char> status_, status_back_;
   cv::Mat eigen_, dilated_, occupied_, gx_, gy_;
   bool isotropic_window(int x, int y) const;
   std::vector<int> count_;
