@@ -188,20 +188,12 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
     }
     m.valid = false;
     m.query = q;
+    ++result_.searches;
     if (map_.nearest(q, k, max_d2, nb, nd2) < k) continue;
     Eigen::Vector3f mean = Eigen::Vector3f::Zero();
     for (int j = 0; j < k; ++j) mean += nb[j];
     mean /= static_cast<float>(k);
-    Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
-    for (int j = 0; j < k; ++j) {
-      const Eigen::Vector3f e = nb[j] - mean;
-      C += e * e.transpose();
-    }
-    C /= static_cast<float>(k);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-    es.computeDirect(C);
-    const Eigen::Vector3f ev = es.eigenvalues();
-    if (!(ev(1) > 4.0f * ev(0)) || ev(1) < 1e-4f) continue;  // line-like or point-like support
+    // The gates are independent rejections: the cheap span test goes before the eigen-decomposition.
     if (min_span > 0.0f) {
       // The support must span more than one scan line of the sensor (elevation, seen from the
       // current sensor origin): points of a single line lie in that line's cone, and on a crease or
@@ -218,6 +210,16 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
       }
       if (hi - lo < min_span * D) continue;
     }
+    Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
+    for (int j = 0; j < k; ++j) {
+      const Eigen::Vector3f e = nb[j] - mean;
+      C += e * e.transpose();
+    }
+    C /= static_cast<float>(k);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+    es.computeDirect(C);
+    const Eigen::Vector3f ev = es.eigenvalues();
+    if (!(ev(1) > 4.0f * ev(0)) || ev(1) < 1e-4f) continue;  // line-like or point-like support
     const Eigen::Vector3f n = es.eigenvectors().col(0).normalized();
     const float d = -n.dot(mean);
     bool planar = true;
@@ -345,6 +347,7 @@ void IeskfOdometry::update() {
   result_.converged = false;
   result_.iterations = 0;
   result_.associations = 0;
+  result_.searches = 0;
   result_.weak_count = 0;
   result_.degenerate = false;
   // The first updates start from an unknown velocity: deskew and pose converge jointly, slowly.

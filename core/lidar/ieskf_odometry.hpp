@@ -144,6 +144,7 @@ struct OdometryResult {
   bool degenerate = false;
   int iterations = 0;
   int associations = 0;     // neighbour searches (the first full, later ones re-search moved points)
+  int searches = 0;         // k-nearest-neighbour queries in the map over all associations
   int points_in = 0;        // after the range filter
   int source_points = 0;    // registered
   int matched_points = 0;   // with a valid plane at the last association

@@ -180,24 +180,38 @@ int VoxelMap::nearest(const Point& q, int k, float max_dist2, Point* out, float*
     voxel[i] = find_from(keys[i], slot[i]);
     if (voxel[i] != kNone) __builtin_prefetch(&points_[static_cast<std::size_t>(voxel[i]) * stride]);
   }
+  // Squared distances of every candidate first (a tight loop over each voxel's contiguous points),
+  // then the k smallest by insertion over (distance, candidate) pairs in candidate order: the same
+  // result, ties included, as inserting the points themselves, without moving them.
+  float cd2[8 * 64];
+  const Point* cp[8 * 64];
+  int n = 0;
   for (int i = 0; i < 8; ++i) {
     const std::uint32_t v = voxel[i];
     if (v == kNone) continue;
     const Point* pts = &points_[static_cast<std::size_t>(v) * stride];
-    for (int j = 0; j < counts_[v]; ++j) {
-      const float d2 = (pts[j] - q).squaredNorm();
-      if (d2 >= max_dist2) continue;
-      if (found == k && d2 >= out_dist2[k - 1]) continue;
-      int pos = (found < k) ? found++ : k - 1;
-      while (pos > 0 && out_dist2[pos - 1] > d2) {
-        out_dist2[pos] = out_dist2[pos - 1];
-        out[pos] = out[pos - 1];
-        --pos;
-      }
-      out_dist2[pos] = d2;
-      out[pos] = pts[j];
+    const int c = counts_[v];
+    for (int j = 0; j < c; ++j) {
+      cd2[n + j] = (pts[j] - q).squaredNorm();
+      cp[n + j] = pts + j;
     }
+    n += c;
   }
+  int best[8];
+  for (int c = 0; c < n; ++c) {
+    const float d2 = cd2[c];
+    if (d2 >= max_dist2) continue;
+    if (found == k && d2 >= out_dist2[k - 1]) continue;
+    int pos = (found < k) ? found++ : k - 1;
+    while (pos > 0 && out_dist2[pos - 1] > d2) {
+      out_dist2[pos] = out_dist2[pos - 1];
+      best[pos] = best[pos - 1];
+      --pos;
+    }
+    out_dist2[pos] = d2;
+    best[pos] = c;
+  }
+  for (int j = 0; j < found; ++j) out[j] = *cp[best[j]];
   return found;
 }
 

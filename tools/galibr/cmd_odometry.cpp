@@ -47,7 +47,7 @@ int run_odometry(const OdometryArgs& a) {
   std::vector<Isometry3> poses;
   std::vector<double> ms;
   int degenerate = 0;
-  double iterations = 0, associations = 0;
+  double iterations = 0, associations = 0, searches = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const LidarScan scan = seq->lidar(i);
     const auto t0 = std::chrono::steady_clock::now();
@@ -58,6 +58,7 @@ int run_odometry(const OdometryArgs& a) {
     degenerate += r.degenerate;
     iterations += r.iterations;
     associations += r.associations;
+    searches += r.searches;
     if (!a.quiet && (i % 10 == 0 || i + 1 == n))
       std::fprintf(stderr, "odometry: scan %zu/%zu  %.1f ms  p = [%.3f %.3f %.3f]  matched %d  %s\n", i + 1, n,
                    ms.back(), r.T_world_lidar.translation().x(), r.T_world_lidar.translation().y(),
@@ -69,9 +70,9 @@ int run_odometry(const OdometryArgs& a) {
     out << drivers::format_kitti_poses(poses);
   }
   std::printf("scans: %zu, voxel %.3f m, median %.2f ms/scan, degenerate scans %d, per scan %.2f iterations, "
-              "%.2f associations\n",
+              "%.2f associations, %.0f neighbour searches\n",
               n, odo.last().voxel_size, median(ms), degenerate, n > 0 ? iterations / static_cast<double>(n) : 0.0,
-              n > 0 ? associations / static_cast<double>(n) : 0.0);
+              n > 0 ? associations / static_cast<double>(n) : 0.0, n > 0 ? searches / static_cast<double>(n) : 0.0);
   if (!poses.empty()) {
     const Vec3 p = poses.back().translation();
     std::printf("endpoint: [%.4f %.4f %.4f] m, %.3f m from the start\n", p.x(), p.y(), p.z(), p.norm());
