@@ -25,6 +25,31 @@ Mat3 right_jacobian(const Vec3& phi) {
   return Mat3::Identity() - (1.0 - std::cos(th)) / (th * th) * W + (th - std::sin(th)) / (th * th * th) * W * W;
 }
 
+// Eigenvalues (ascending) of a symmetric 3x3 matrix and the eigenvector of the smallest, computed
+// exactly as Eigen's SelfAdjointEigenSolver::computeDirect does (same steps, same results) but without
+// the other two eigenvectors, which the plane fit does not use. Eigen computes the smallest one's
+// vector as the kernel of (scaled C - ev0 I) whichever eigenvalue it starts with, except when ev1 ==
+// ev0 or all three are equal, where the support is rejected as line- or point-like anyway.
+void smallest_eigen(const Eigen::Matrix3f& C, Eigen::Vector3f& ev, Eigen::Vector3f& n) {
+  using Direct = Eigen::internal::direct_selfadjoint_eigenvalues<Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>, 3, false>;
+  const float shift = C.trace() / 3.0f;
+  Eigen::Matrix3f scaled = C.selfadjointView<Eigen::Lower>();
+  scaled.diagonal().array() -= shift;
+  const float scale = scaled.cwiseAbs().maxCoeff();
+  if (scale > 0) scaled /= scale;
+  Direct::computeRoots(scaled, ev);
+  if ((ev(2) - ev(0)) <= Eigen::NumTraits<float>::epsilon()) {
+    n = Eigen::Vector3f::UnitX();
+  } else {
+    Eigen::Matrix3f tmp = scaled;
+    tmp.diagonal().array() -= ev(0);
+    Eigen::Vector3f representative;
+    Direct::extract_kernel(tmp, n, representative);
+  }
+  ev *= scale;
+  ev.array() += shift;
+}
+
 }  // namespace
 
 IeskfOdometry::IeskfOdometry(const OdometryConfig& config)
@@ -216,17 +241,16 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
       C += e * e.transpose();
     }
     C /= static_cast<float>(k);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-    es.computeDirect(C);
-    const Eigen::Vector3f ev = es.eigenvalues();
+    Eigen::Vector3f ev, n;
+    smallest_eigen(C, ev, n);
     if (!(ev(1) > 4.0f * ev(0)) || ev(1) < 1e-4f) continue;  // line-like or point-like support
-    const Eigen::Vector3f n = es.eigenvectors().col(0).normalized();
+    n.normalize();
     const float d = -n.dot(mean);
+    const float r = n.dot(q) + d;
+    if (std::abs(r) * 9.0f >= std::sqrt(pb.norm())) continue;  // far points may have larger residuals
     bool planar = true;
     for (int j = 0; j < k && planar; ++j) planar = std::abs(n.dot(nb[j]) + d) <= plane_err;
     if (!planar) continue;
-    const float r = n.dot(q) + d;
-    if (std::abs(r) * 9.0f >= std::sqrt(pb.norm())) continue;  // far points may have larger residuals
     m.normal = n;
     m.d = d;
     m.valid = true;

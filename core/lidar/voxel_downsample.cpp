@@ -19,12 +19,20 @@ VoxelDownsampler::VoxelDownsampler(std::size_t max_voxels) : max_voxels_(std::ma
 }
 
 VoxelDownsampler::Add VoxelDownsampler::add(const Eigen::Vector3f& p, float inv) {
-  const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
-  const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
-  const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
+  const float fx = p.x() * inv, fy = p.y() * inv, fz = p.z() * inv;
   // Consecutive points of a scan often share a voxel: a repeat of the previous key is a duplicate.
+  // floor(f) == k exactly when k <= f < k + 1 (k is an exact float), so the test needs no floor.
+  if (have_last_ && fx >= last_lo_[0] && fx < last_lo_[0] + 1.0f && fy >= last_lo_[1] && fy < last_lo_[1] + 1.0f &&
+      fz >= last_lo_[2] && fz < last_lo_[2] + 1.0f)
+    return Add::kDuplicate;
+  const std::int32_t x = static_cast<std::int32_t>(std::floor(fx));
+  const std::int32_t y = static_cast<std::int32_t>(std::floor(fy));
+  const std::int32_t z = static_cast<std::int32_t>(std::floor(fz));
   if (have_last_ && x == last_[0] && y == last_[1] && z == last_[2]) return Add::kDuplicate;
   have_last_ = true;
+  last_lo_[0] = static_cast<float>(x);
+  last_lo_[1] = static_cast<float>(y);
+  last_lo_[2] = static_cast<float>(z);
   last_[0] = x;
   last_[1] = y;
   last_[2] = z;

@@ -51,6 +51,7 @@ class VoxelDownsampler {
   std::size_t dropped_ = 0;
   bool have_last_ = false;
   std::int32_t last_[3] = {0, 0, 0};
+  float last_lo_[3] = {0, 0, 0};  // last_ as floats (the voxel's lower corner in voxel units)
 };
 
 }  // namespace galibr::lidar
