@@ -26,6 +26,7 @@ struct OdometryArgs {
   std::string reference;
   int max_scans = -1;
   double voxel = 0;
+  double source_voxel_factor = lidar::OdometryConfig{}.source_voxel_factor;
   PlaneSupportOptions plane_support;
   double rate = 10.0;
   bool quiet = false;
@@ -41,6 +42,7 @@ int run_odometry(const OdometryArgs& a) {
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
+  cfg.source_voxel_factor = a.source_voxel_factor;
   a.plane_support.apply(cfg);
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
@@ -109,6 +111,9 @@ static const bool registered = register_command({
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
+      app.add_option("--source-voxel-factor", a->source_voxel_factor,
+                     "registered points: one per (factor x voxel) voxel (OdometryConfig::source_voxel_factor)")
+          ->check(CLI::PositiveNumber);
       add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("--no-deskew", a->no_deskew, "register sweeps as measured (diagnostic: OdometryConfig::deskew)");
