@@ -26,6 +26,7 @@ struct OdometryArgs {
   std::string reference;
   int max_scans = -1;
   double voxel = 0;
+  double source_voxel_factor = lidar::OdometryConfig{}.source_voxel_factor;
   PlaneSupportOptions plane_support;
   double rate = 10.0;
   bool quiet = false;
@@ -41,13 +42,14 @@ int run_odometry(const OdometryArgs& a) {
   if (a.max_scans >= 0) n = std::min(n, static_cast<std::size_t>(a.max_scans));
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
+  cfg.source_voxel_factor = a.source_voxel_factor;
   a.plane_support.apply(cfg);
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
   std::vector<double> ms;
   int degenerate = 0;
-  double iterations = 0, associations = 0;
+  double iterations = 0, associations = 0, searches = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const LidarScan scan = seq->lidar(i);
     const auto t0 = std::chrono::steady_clock::now();
@@ -58,6 +60,7 @@ int run_odometry(const OdometryArgs& a) {
     degenerate += r.degenerate;
     iterations += r.iterations;
     associations += r.associations;
+    searches += r.searches;
     if (!a.quiet && (i % 10 == 0 || i + 1 == n))
       std::fprintf(stderr, "odometry: scan %zu/%zu  %.1f ms  p = [%.3f %.3f %.3f]  matched %d  %s\n", i + 1, n,
                    ms.back(), r.T_world_lidar.translation().x(), r.T_world_lidar.translation().y(),
@@ -69,9 +72,9 @@ int run_odometry(const OdometryArgs& a) {
     out << drivers::format_kitti_poses(poses);
   }
   std::printf("scans: %zu, voxel %.3f m, median %.2f ms/scan, degenerate scans %d, per scan %.2f iterations, "
-              "%.2f associations\n",
+              "%.2f associations, %.0f neighbour searches\n",
               n, odo.last().voxel_size, median(ms), degenerate, n > 0 ? iterations / static_cast<double>(n) : 0.0,
-              n > 0 ? associations / static_cast<double>(n) : 0.0);
+              n > 0 ? associations / static_cast<double>(n) : 0.0, n > 0 ? searches / static_cast<double>(n) : 0.0);
   if (!poses.empty()) {
     const Vec3 p = poses.back().translation();
     std::printf("endpoint: [%.4f %.4f %.4f] m, %.3f m from the start\n", p.x(), p.y(), p.z(), p.norm());
@@ -108,6 +111,9 @@ static const bool registered = register_command({
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
+      app.add_option("--source-voxel-factor", a->source_voxel_factor,
+                     "registered points: one per (factor x voxel) voxel (OdometryConfig::source_voxel_factor)")
+          ->check(CLI::PositiveNumber);
       add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("--no-deskew", a->no_deskew, "register sweeps as measured (diagnostic: OdometryConfig::deskew)");
