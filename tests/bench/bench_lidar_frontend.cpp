@@ -1,7 +1,7 @@
 // Per-scan latency of the LiDAR GP-init front end on one core (deskew + IESKF odometry + TRAVEL ground
 // + object clusters + RANSAC plane + window), on the shared KITTI HDL-64 scans and on simulated
 // OS0-128 1024x10 sweeps of a quadruped walking through a yard. Reports the median per scan
-// (counter median_ms) next to Google Benchmark's mean.
+// (counter median_ms, wall; cpu_median_ms, thread CPU) next to Google Benchmark's mean.
 //   build-D/bin/bench_lidar_frontend [--benchmark_filter=Kitti]
 #include "core/geometry/se3.hpp"
 #include "core/gpinit/lidar_frontend.hpp"
@@ -98,7 +98,7 @@ void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& st
     state.SkipWithError("no scans (shared data missing)");
     return;
   }
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   std::size_t k = 0;
   for (int w = 0; w < 3; ++w) stage.process(scans[k++]);  // warm-up: first scans initialise
   for (auto _ : state) {
@@ -110,10 +110,13 @@ void run(benchmark::State& state, const std::vector<LidarScan>& scans, Stage& st
       state.ResumeTiming();
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_ms();
     benchmark::DoNotOptimize(stage.process(scans[k++]));
+    cpu.push_back(thread_cpu_ms() - c0);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   state.counters["median_ms"] = median(ms);
+  state.counters["cpu_median_ms"] = median(cpu);  // the figure: median per scan, one core
   state.counters["points"] = static_cast<double>(scans[0].points.size());
 }
 
