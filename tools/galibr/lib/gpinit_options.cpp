@@ -7,6 +7,7 @@ void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
   if (pointwise_ground) cfg.pointwise_ground_rows = true;
   if (joint_ground_rotation) cfg.joint_ground_rotation = true;
   if (hold_scale) cfg.rows_correct_scale = false;
+  if (matched_weights) cfg.local_matched_weights = true;
 }
 
 void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
@@ -19,6 +20,8 @@ void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
                "A/B: GP-init's joint solve moves its ground rows with its rotation");
   app.add_flag("--hold-scale", o.hold_scale,
                "A/B: GP-init keeps the chord scale (no correction from its step lengths either)");
+  app.add_flag("--matched-weights", o.matched_weights,
+               "A/B: GP-init's local LiDAR plane weighted so that every camera ground point counts once");
 }
 
 }  // namespace galibr::tools

@@ -12,10 +12,11 @@ struct GpInitOptions {
   bool pointwise_ground = false;
   bool joint_ground_rotation = false;
   bool hold_scale = false;
+  bool matched_weights = false;
   void apply(gpinit::InitialExtrinsicConfig& cfg) const;
 };
 
-// --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale.
+// --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale, --matched-weights.
 void add_gpinit_options(CLI::App& app, GpInitOptions& o);
 
 }  // namespace galibr::tools
