@@ -98,6 +98,7 @@ struct Calibrator::Impl {
   std::unique_ptr<gpinit::LidarFrontend> lidar;
   std::deque<LidarGroundSample> samples;
   std::deque<double> samples_travel;  // LiDAR path length (m) from the first sample to each sample
+  double line_spacing_rad = 0;        // the LiDAR's scan-line spacing (newest measured, 0 = unknown)
   std::deque<camera::FinalKeyframe> pending;
   std::vector<ReadyKeyframe> ready;
   std::map<std::uint32_t, KeyframeImage> window_images;
@@ -161,6 +162,7 @@ struct Calibrator::Impl {
       lidar_rotation += geometry::so3_log(d.linear()).norm();
     }
     prog.lidar_window_fill = s.window_fill;
+    if (s.line_spacing_rad > 0) line_spacing_rad = s.line_spacing_rad;
     samples.push_back(std::move(s));
     samples_travel.push_back(lidar_travel);
     while (static_cast<int>(samples.size()) > cfg.pipeline.max_lidar_samples) {
@@ -576,10 +578,13 @@ struct Calibrator::Impl {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const refine::RefineResult r = refine::refine_extrinsic(cfg.refine, intrinsics, kfs, result.T_camera_lidar_init, gp.sigma);
+    refine::RefineConfig rc = cfg.refine;
+    if (!(rc.occlusion.ring_step_rad > 0)) rc.occlusion.ring_step_rad = line_spacing_rad;
+    const refine::RefineResult r = refine::refine_extrinsic(rc, intrinsics, kfs, result.T_camera_lidar_init, gp.sigma);
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);
+    result.quality["refine_line_spacing_deg"] = geometry::rad2deg(rc.occlusion.ring_step_rad);
     result.stage = "refine";
     prog.residual_px = r.figures.residual_px;
     if (result.status == CalibrationStatus::kConverged) check_ground_agreement();

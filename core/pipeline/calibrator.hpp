@@ -40,6 +40,9 @@ struct LidarGroundSample {
   int weak_translation_count = 0;
   std::array<Vec3, 3> weak_translation{};
   bool odometry_unconstrained = false;
+  // The sensor's scan-line spacing in elevation the odometry measured (rad; 0 = unknown): the
+  // refinement's ring-step model of object tops (refine::OcclusionEdgeConfig::ring_step_rad).
+  double line_spacing_rad = 0;
 };
 
 // True when `s`'s odometry update left a translation direction unconstrained that lies within

@@ -2,6 +2,7 @@
 // ground / non-ground points subsampled to the pipeline's caps (every k-th point, k chosen so that
 // at most `cap` remain). Used by Calibrator::add_scan() and by the daemon's LiDAR front-end thread.
 #include "core/gpinit/lidar_frontend.hpp"
+#include "core/geometry/se3.hpp"
 #include "core/pipeline/calibrator.hpp"
 
 #include <algorithm>
@@ -28,6 +29,7 @@ void fill_lidar_sample(const gpinit::LidarFrontend& frontend, const gpinit::Lida
   out->window_fill = r.window.valid_samples;
   out->weak_translation_count = 0;
   out->odometry_unconstrained = false;
+  out->line_spacing_rad = geometry::deg2rad(r.odometry.line_spacing_deg);
   for (int k = 0; k < r.odometry.weak_count; ++k) {
     const lidar::WeakDirection& w = r.odometry.weak[static_cast<std::size_t>(k)];
     if (!w.rotation.isZero() || w.translation.isZero() || out->weak_translation_count >= 3) continue;

@@ -9,6 +9,23 @@ namespace galibr::refine {
 namespace {
 constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
+
+// One scan-line step of elevation at LiDAR point p, seen in the image along the normal n (px): p
+// rotated by `step` about the LiDAR origin in its vertical plane, towards the normal's side.
+float ring_step_px(const Eigen::Vector3f& p, const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx, float fy,
+                   float cx, float cy, const Eigen::Vector2f& n, float step) {
+  const float h = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  if (!(h > 1e-3f)) return 0;
+  const float r = p.norm(), el = std::atan2(p.z(), h);
+  auto pixel = [&](float e) {
+    const float he = r * std::cos(e);
+    const Eigen::Vector3f q = R * Eigen::Vector3f(p.x() / h * he, p.y() / h * he, r * std::sin(e)) + t;
+    return Eigen::Vector2f(fx * q.x() / q.z() + cx, fy * q.y() / q.z() + cy);
+  };
+  const Eigen::Vector2f u0 = pixel(el);
+  const float up = (pixel(el + step) - u0).dot(n), down = (pixel(el - step) - u0).dot(n);
+  return std::max(0.0f, std::max(up, down));
+}
 }  // namespace
 
 void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
@@ -260,10 +277,17 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
           q.x() += shift * nrm.x() * q.z() / fx;
           q.y() += shift * nrm.y() * q.z() / fy;
         }
-      } else if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
-        e.spacing_px = score_[k] - score2_[k];
-        const float shift = std::min(static_cast<float>(c.max_bias_correction_px),
-                                     static_cast<float>(c.gap_shift_fraction) * e.spacing_px);
+      } else {
+        float shift = 0;
+        if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
+          e.spacing_px = score_[k] - score2_[k];
+          shift = static_cast<float>(c.gap_shift_fraction) * e.spacing_px;
+        }
+        if (c.ring_shift_fraction > 0 && c.ring_step_rad > 0 && std::abs(nrm.y()) > 0.7071f) {
+          const float ring = ring_step_px(p, R, t, fx, fy, cx, cy, nrm, static_cast<float>(c.ring_step_rad));
+          shift = std::max(shift, static_cast<float>(c.ring_shift_fraction) * ring);
+        }
+        shift = std::min(static_cast<float>(c.max_bias_correction_px), shift);
         q.x() += shift * nrm.x() * q.z() / fx;
         q.y() += shift * nrm.y() * q.z() / fy;
       }

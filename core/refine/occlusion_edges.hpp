@@ -54,6 +54,21 @@ struct OcclusionEdgeConfig {
   // either way; car_rural got worse (basins there, README "Edge refinement").
   double gap_shift_fraction = 1.0;
   double gap_distinct_px = 0.25;
+  // Ring-step model of near-horizontal silhouettes (tops and bottoms: normal within 45 deg of the
+  // image vertical), 0 = off. A spinning LiDAR samples such an edge only on its scan lines: the
+  // outermost line hit lies between 0 and one line step inside the true edge (the next line up
+  // misses), on average half a step for a random phase, and the sampling-gap shift above, measured
+  // within one cell, sees the spread along one line there, not the step. With `ring_step_rad` (the
+  // sensor's line spacing in elevation, e.g. measured by the odometry) such points are moved outward
+  // by `ring_shift_fraction` of one line step seen from the LiDAR at the point and projected on the
+  // normal, when that exceeds the gap shift (capped by max_bias_correction_px). The calibrator passes
+  // the odometry's measured line spacing. Off by default (eleventh session, README "Edge refinement"):
+  // at the truth it removes the pull of car tops (glass cabins 2.4-2.6 px low, half a 6 px step) and on
+  // car_urban the height bias (200-scan seeds 1-3 y -1.52/-1.25/-1.72 -> +0.43/+0.90/-0.62 cm), but
+  // rounded and false (ground-fragment) tops are not half a step low: it over-corrects there
+  // (quadruped_forest y up to +6.5 cm, KITTI y -0.32 -> +1.49 cm; unseen median y -0.87 -> +0.92 cm).
+  double ring_step_rad = 0;
+  double ring_shift_fraction = 0;
 };
 
 struct OcclusionEdgePoint {

@@ -231,6 +231,77 @@ TEST(OcclusionEdges, SamplingGapShiftMovesSparseSilhouettesOntoTheTrueEdge) {
   EXPECT_LT(std::abs(off1), 0.5 * std::abs(off0));
 }
 
+// Ring-step model of object tops (OcclusionEdgeConfig::ring_shift_fraction): a spinning LiDAR (x
+// forward, z up) samples a box face 8 m ahead (top 0.3 m above the sensor) in front of a wall at 25 m
+// on scan lines 0.7 deg apart (the simulator's OS0-128; 6.1 px here, about one 6 px cell) at a random
+// phase per scan, each scan extracted on its own. The topmost line hit lies 0 to 1 step below the true
+// top: on average half a step. Moved out by half the step, the tops lie on the true edge on average;
+// the left / right sides are not moved by it. (The sampling-gap shift is off in both arms: with the
+// next line in the same cell it measures the step itself, with it in the next cell only the spread
+// along one line.)
+TEST(OcclusionEdges, RingStepShiftPutsObjectTopsOnTheTrueEdge) {
+  const CameraIntrinsics K = test_camera();
+  Isometry3 T = Isometry3::Identity();  // LiDAR (x fwd, y left, z up) -> camera (x right, y down, z fwd)
+  T.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  const double step = deg2rad(0.7), top = 0.3, face_x = 8.0, half_w = 1.0;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::vector<Eigen::Vector3f>> scans;
+  for (int scan = 0; scan < 8; ++scan) {
+    std::vector<Eigen::Vector3f> pts;
+    const double phase = step * u(rng);
+    for (double el = -0.2 + phase; el < 0.2; el += step)
+      for (double az = -0.35; az < 0.35; az += deg2rad(0.17)) {
+        const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const double t_face = face_x / d.x();
+        const Vec3 pf = t_face * d;
+        const bool on_face = std::abs(pf.y()) < half_w && pf.z() < top && pf.z() > -1.5;
+        const Vec3 p = on_face ? pf : (25.0 / d.x()) * d;
+        pts.emplace_back(p.cast<float>());
+      }
+    scans.push_back(std::move(pts));
+  }
+  const double v_top = K.fy * (-top) / face_x + K.cy, u_right = K.fx * half_w / face_x + K.cx;
+  auto offsets = [&](double fraction, double* side, int* n_top, int* n_side) {
+    OcclusionEdgeConfig cfg;
+    cfg.cell_px = 6;  // the cells of the simulated car clouds (above max_bias_cell_px)
+    cfg.gap_shift_fraction = 0;
+    cfg.ring_step_rad = step;
+    cfg.ring_shift_fraction = fraction;
+    OcclusionEdgeExtractor ex(cfg);
+    std::vector<OcclusionEdgePoint> edges;
+    double sum_top = 0, sum_side = 0;
+    *n_top = *n_side = 0;
+    for (const auto& pts : scans) {
+      ex.extract(K, pts, T, edges);
+      for (const auto& e : edges) {
+        if (e.depth > 10) continue;
+        if (e.normal.y() < -0.9 && std::abs(e.pixel.x() - K.cx) < K.fx * half_w / face_x - 12) {
+          sum_top += v_top - e.pixel.y();  // + = above (outside) the true top
+          ++*n_top;
+        } else if (e.normal.x() > 0.9 && e.pixel.y() > v_top + 12) {
+          sum_side += e.pixel.x() - u_right;  // + = outside the true right side
+          ++*n_side;
+        }
+      }
+    }
+    *side = *n_side > 0 ? sum_side / *n_side : 0.0;
+    return *n_top > 0 ? sum_top / *n_top : 0.0;
+  };
+  double side0 = 0, side1 = 0;
+  int nt0 = 0, nt1 = 0, ns0 = 0, ns1 = 0;
+  const double top0 = offsets(0.0, &side0, &nt0, &ns0), top1 = offsets(0.5, &side1, &nt1, &ns1);
+  const double step_px = K.fy * step;
+  std::printf("[ring shift] top offset from the true edge %+.2f px without (n %d), %+.2f px with (n %d); ring step "
+              "%.2f px; right side %+.2f / %+.2f px\n", top0, nt0, top1, nt1, step_px, side0, side1);
+  ASSERT_GT(nt0, 50);
+  ASSERT_GT(nt1, 50);
+  ASSERT_GT(ns0, 20);
+  EXPECT_LT(top0, -0.3 * step_px) << "the topmost line hit lies inside the true top";
+  EXPECT_LT(std::abs(top1), 0.4 * std::abs(top0));
+  EXPECT_NEAR(side1, side0, 0.05) << "sides are not moved by the ring-step model";
+}
+
 TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T_true = truth_extrinsic();

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 
 using namespace galibr;
 using geometry::deg2rad;
@@ -408,6 +409,214 @@ TEST(RefineSim, SilhouetteOffsetByCause) {
       const bool car = std::string(preset).rfind("car", 0) == 0;
       const auto sk = test::sim_keyframes(preset, seed, 6, car ? 6 : 10, half ? std::atof(half) : 0.3);
       silhouette_offsets_by_cause(*sk.scenario, sk.keyframes, preset, static_cast<int>(seed));
+    }
+  }
+}
+
+namespace {
+// The simulated LiDAR's scan-line step: median elevation difference of consecutive rows of column 0.
+double sim_ring_step(const sim::Scenario& sc) {
+  std::vector<double> steps;
+  for (int r = 0; r + 1 < sc.rays.rows; ++r) {
+    const Vec3 a = sc.rays.direction[sc.rays.index(r, 0)], b = sc.rays.direction[sc.rays.index(r + 1, 0)];
+    steps.push_back(std::abs(std::asin(a.z()) - std::asin(b.z())));
+  }
+  std::sort(steps.begin(), steps.end());
+  return steps[steps.size() / 2];
+}
+
+// Edge classes at the TRUE extrinsic (issue 5, camera-height bias): object tops by what they are (the
+// material the camera sees just inside the point), bottoms, and sides. Per class: the point's offset
+// from the true silhouette (ray cast, as above), the sampling gap the extractor measured
+// (spacing_px), the LiDAR's ring step there projected on the normal (the point rotated up by one ring
+// step about the LiDAR origin), and its pull on the camera height: with the ELSED segment each point
+// lies on (within the fine level's 4 px, Cauchy-weighted at 1 px as the refiner's last level), the
+// camera-y translation (cm) that minimises the class's share of the summed squared point-to-line
+// distance with everything else held (classes add up to the whole; negative = the points moved up,
+// the sign of the measured height bias).
+void edge_classes_at_truth(const sim::Scenario& sc, const std::vector<refine::RefineKeyframe>& kfs, const char* preset,
+                           int seed) {
+  const CameraIntrinsics& K = sc.camera.intrinsics;
+  refine::RefineConfig cfg;
+  if (const char* g = std::getenv("GALIBR_REFINE_DIAG_GAP")) cfg.occlusion.gap_shift_fraction = std::atof(g);
+  const double step = sim_ring_step(sc);
+  if (const char* f = std::getenv("GALIBR_REFINE_DIAG_RING")) {
+    cfg.occlusion.ring_shift_fraction = std::atof(f);
+    cfg.occlusion.ring_step_rad = step;
+  }
+  refine::ElsedDetector elsed(cfg.elsed, K.width, K.height);
+  refine::OcclusionEdgeExtractor ex(cfg.occlusion);
+  std::vector<refine::OcclusionEdgePoint> edges;
+  struct Acc {
+    double off = 0, gap = 0, ring = 0, res = 0, gr = 0;
+    Eigen::Matrix<double, 6, 1> g6 = Eigen::Matrix<double, 6, 1>::Zero();
+    int n = 0, n_true = 0, matched = 0;
+  };
+  Eigen::Matrix<double, 6, 6> H6 = Eigen::Matrix<double, 6, 6>::Zero();
+  std::map<std::string, Acc> acc;
+  double gg = 0;  // sum of w g^2 over every matched point
+  const char* names[] = {"ground", "bark", "foliage", "rock", "pole", "facade", "car_body", "car_glass", "curb", "sky"};
+  for (const auto& kf : kfs) {
+    const Isometry3 Twc = sc.sim_T_camera(kf.stamp_ns);
+    const Isometry3 T = sc.T_camera_lidar_at(kf.stamp_ns);
+    const auto segs = elsed.detect(kf.image);
+    const int cell = ex.choose_cell_size(K, kf.points, T);
+    ex.extract(K, kf.points, T, edges, &kf.ground, cell);
+    for (const auto& e : edges) {
+      if (!e.tangent_valid) continue;
+      const Eigen::Vector2d p = e.pixel.cast<double>(), nb = e.normal.cast<double>();
+      auto hit_at = [&](double s) {
+        const Eigen::Vector2d q = p + s * nb;
+        const Vec3 dc((q.x() - K.cx) / K.fx, (q.y() - K.cy) / K.fy, 1.0);
+        return sc.world.raycast(Twc.translation(), Twc.linear() * dc.normalized(), 0.05, 200.0);
+      };
+      const double z0 = e.depth, jump = 0.1 * z0 + 0.5;
+      auto foreground = [&](double s) {
+        const sim::Hit h = hit_at(s);
+        return h.valid() && (Twc.inverse() * h.point).z() < z0 + jump;
+      };
+      std::string cls;
+      if (nb.y() < -0.7) {
+        const sim::Hit inside = hit_at(-1.5);
+        cls = std::string("top ") + (inside.valid() ? names[static_cast<int>(inside.material)] : "none");
+        if (std::getenv("GALIBR_REFINE_DIAG_VERBOSE") && inside.valid() && inside.material == sim::Material::kGround &&
+            (std::rand() % 20) == 0) {
+          const Vec3 pw = sc.sim_T_lidar(kf.stamp_ns) * e.p_lidar.cast<double>();
+          const sim::Hit out3 = hit_at(3.0), out8 = hit_at(8.0);
+          std::printf("  ground-top: px %.0f %.0f depth %.1f m, above terrain %.2f m; +3 px %s %.1f m, +8 px %s %.1f m\n",
+                      p.x(), p.y(), z0, pw.z() - sc.world.terrain().height(pw.x(), pw.y()),
+                      out3.valid() ? names[static_cast<int>(out3.material)] : "sky",
+                      out3.valid() ? (Twc.inverse() * out3.point).z() : 0.0,
+                      out8.valid() ? names[static_cast<int>(out8.material)] : "sky",
+                      out8.valid() ? (Twc.inverse() * out8.point).z() : 0.0);
+        }
+      } else if (nb.y() > 0.7) {
+        cls = "bottom";
+      } else if (std::abs(nb.x()) > 0.7) {
+        cls = "side";
+      } else {
+        cls = "diagonal";
+      }
+      Acc& a = acc[cls];
+      ++a.n;
+      double s_edge = 1e9;
+      bool prev = foreground(-8.0);
+      for (double s = -7.75; s <= 12.0; s += 0.25) {
+        const bool cur = foreground(s);
+        if (prev && !cur && std::abs(s) < std::abs(s_edge)) s_edge = s - 0.125;
+        prev = cur;
+      }
+      if (s_edge < 1e8) {
+        a.off += -s_edge;
+        ++a.n_true;
+      }
+      a.gap += e.spacing_px;
+      const Vec3 pl = e.p_lidar.cast<double>();
+      const double h = std::hypot(pl.x(), pl.y()), el = std::atan2(pl.z(), h), r = pl.norm();
+      const Vec3 up(pl.x() / h * r * std::cos(el + step), pl.y() / h * r * std::cos(el + step), r * std::sin(el + step));
+      const Vec3 c0 = T * pl, c1 = T * up;
+      const Eigen::Vector2d u0(K.fx * c0.x() / c0.z() + K.cx, K.fy * c0.y() / c0.z() + K.cy);
+      const Eigen::Vector2d u1(K.fx * c1.x() / c1.z() + K.cx, K.fy * c1.y() / c1.z() + K.cy);
+      a.ring += std::abs((u1 - u0).dot(nb));
+      double d = 0;
+      if (!segment_offset(e, p, nb, segs, cfg.min_segment_length_px, &d)) continue;
+      const double w = 1.0 / (1.0 + d * d);
+      const double g = K.fy / z0 * nb.y();  // d(distance)/d(camera-y translation), px per m
+      a.res += d;
+      a.gr += w * g * d;
+      // Full 6-DOF: left perturbation exp(xi) T (xi = v, omega; camera frame), q' = q + omega x q + v.
+      const Vec3 q = T * e.p_lidar.cast<double>();
+      Eigen::Matrix<double, 2, 3> du;
+      du << K.fx / q.z(), 0, -K.fx * q.x() / (q.z() * q.z()), 0, K.fy / q.z(), -K.fy * q.y() / (q.z() * q.z());
+      Eigen::Matrix<double, 3, 6> dq;
+      dq.leftCols<3>().setIdentity();
+      dq.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
+      const Eigen::Matrix<double, 1, 6> J = nb.transpose() * du * dq;
+      H6 += w * J.transpose() * J;
+      a.g6 += w * J.transpose() * d;
+      gg += w * g * g;
+      ++a.matched;
+    }
+  }
+  std::printf("[classes %s %d] ring step %.3f deg\n", preset, seed, geometry::rad2deg(step));
+  double total = 0;
+  const Eigen::Matrix<double, 6, 6> Hinv = H6.inverse();
+  Eigen::Matrix<double, 6, 1> all6 = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const auto& [cls, a] : acc) {
+    const double pull = gg > 0 ? -a.gr / gg : 0;
+    const Eigen::Matrix<double, 6, 1> d6 = -Hinv * a.g6;
+    total += pull;
+    all6 += d6;
+    if (a.n < 5) continue;
+    std::printf("[classes %s %d] %-14s n %4d  vs true %+.2f px (%d)  gap %.2f px  ring %.2f px  on segment %4d  "
+                "offset %+.2f px  height pull %+.2f cm; 6-dof x y z %+.2f %+.2f %+.2f cm pitch(x) %+.3f deg\n",
+                preset, seed, cls.c_str(), a.n, a.n_true ? a.off / a.n_true : 0.0, a.n_true, a.gap / a.n, a.ring / a.n,
+                a.matched, a.matched ? a.res / a.matched : 0.0, 100 * pull, 100 * d6[0], 100 * d6[1], 100 * d6[2],
+                geometry::rad2deg(d6[3]));
+  }
+  std::printf("[classes %s %d] all            height pull %+.2f cm; 6-dof x y z %+.2f %+.2f %+.2f cm pitch(x) %+.3f deg\n",
+              preset, seed, 100 * total, 100 * all6[0], 100 * all6[1], 100 * all6[2], geometry::rad2deg(all6[3]));
+}
+}  // namespace
+
+// Diagnostic (issue 5, camera-height bias): edge classes at the truth and their pull on the height.
+// GALIBR_REFINE_DIAG=1 [GALIBR_REFINE_DIAG_PRESET=p] [GALIBR_REFINE_DIAG_GAP=F] [GALIBR_REFINE_DIAG_SEEDS=n].
+TEST(RefineSim, EdgeClassesAtTruth) {
+  if (std::getenv("GALIBR_REFINE_DIAG") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_DIAG=1 to run";
+  const char* only = std::getenv("GALIBR_REFINE_DIAG_PRESET");
+  const char* seeds = std::getenv("GALIBR_REFINE_DIAG_SEEDS");
+  const int nseeds = seeds ? std::atoi(seeds) : 2;
+  for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
+    if (only != nullptr && std::string(only) != preset) continue;
+    for (int seed = 1; seed <= nseeds; ++seed) {
+      const bool car = std::string(preset).rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, static_cast<std::uint64_t>(seed), 6, car ? 6 : 10, 0.3);
+      edge_classes_at_truth(*sk.scenario, sk.keyframes, preset, seed);
+    }
+  }
+}
+
+// Diagnostic (issue 5, camera-height bias): refinement from GP-init-sized starts with and without the
+// ring-step model of tops and bottoms (OcclusionEdgeConfig::ring_shift_fraction), signed errors.
+// GALIBR_REFINE_DIAG=1 [GALIBR_REFINE_DIAG_PRESET=p] [GALIBR_REFINE_DIAG_SEEDS="1 2 3"]
+// [GALIBR_REFINE_DIAG_RING=F (default 0.5)].
+TEST(RefineSim, RingShiftHeight) {
+  if (std::getenv("GALIBR_REFINE_DIAG") == nullptr) GTEST_SKIP() << "set GALIBR_REFINE_DIAG=1 to run";
+  const char* only = std::getenv("GALIBR_REFINE_DIAG_PRESET");
+  const char* seeds_env = std::getenv("GALIBR_REFINE_DIAG_SEEDS");
+  const char* ring_env = std::getenv("GALIBR_REFINE_DIAG_RING");
+  const double F = ring_env ? std::atof(ring_env) : 0.5;
+  std::vector<int> seeds;
+  {
+    std::string s = seeds_env ? seeds_env : "1 2";
+    for (std::size_t i = 0; i < s.size();) {
+      const std::size_t j = s.find(' ', i);
+      const std::string tok = s.substr(i, j == std::string::npos ? std::string::npos : j - i);
+      if (!tok.empty()) seeds.push_back(std::atoi(tok.c_str()));
+      if (j == std::string::npos) break;
+      i = j + 1;
+    }
+  }
+  for (const char* preset : {"car_urban", "car_rural", "rover_yard"}) {
+    if (only != nullptr && std::string(only) != preset) continue;
+    for (int seed : seeds) {
+      const bool car = std::string(preset).rfind("car", 0) == 0;
+      const auto sk = test::sim_keyframes(preset, static_cast<std::uint64_t>(seed), 12, car ? 6 : 10, 0.3);
+      const sim::Scenario& s = *sk.scenario;
+      const Isometry3 T0 = test::perturbed_start(s.T_camera_lidar, 1.0, 0.05, static_cast<unsigned>(seed));
+      for (double f : {0.0, F}) {
+        refine::RefineConfig cfg;
+        cfg.occlusion.ring_step_rad = sim_ring_step(s);
+        cfg.occlusion.ring_shift_fraction = f;
+        const auto r = refine::refine_extrinsic(cfg, s.camera.intrinsics, sk.keyframes, T0);
+        const auto e = geometry::extrinsic_error(r.T_camera_lidar, s.T_camera_lidar);
+        const auto ea = geometry::extrinsic_error(r.T_half_a, s.T_camera_lidar);
+        const auto eb = geometry::extrinsic_error(r.T_half_b, s.T_camera_lidar);
+        std::printf("[ring %s %d] F %.2f: %+.2f %+.2f %+.2f cm %+.3f %+.3f %+.3f deg; halves y %+.2f %+.2f cm; %s %s\n",
+                    preset, seed, f, 100 * e.translation.x(), 100 * e.translation.y(), 100 * e.translation.z(),
+                    rad2deg(e.rpy.x()), rad2deg(e.rpy.y()), rad2deg(e.rpy.z()), 100 * ea.translation.y(),
+                    100 * eb.translation.y(), to_string(r.status), r.reason.substr(0, 60).c_str());
+      }
     }
   }
 }

@@ -81,6 +81,7 @@ struct CalibrateOptions {
   double refine_accumulate = 0;
   bool no_top_edges = false;
   double gap_shift = -1;
+  double ring_shift = -1;
   galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
@@ -106,6 +107,7 @@ int run(const CalibrateOptions& o) {
   if (o.refine_accumulate > 0) cfg.pipeline.refine_accumulate_s = o.refine_accumulate;
   cfg.refine.use_top_silhouettes = !o.no_top_edges;
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
+  if (o.ring_shift >= 0) cfg.refine.occlusion.ring_shift_fraction = o.ring_shift;
   o.gp_init.apply(cfg.initial_extrinsic);
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
@@ -225,6 +227,9 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--refine-gap-shift", o->gap_shift,
                       "Refinement: move each occlusion edge point outward by this fraction of the local sampling "
                       "gap (OcclusionEdgeConfig::gap_shift_fraction; negative = default)");
+       app.add_option("--refine-ring-shift", o->ring_shift,
+                      "Refinement: move object tops and bottoms outward by this fraction of the LiDAR's scan-line "
+                      "step (OcclusionEdgeConfig::ring_shift_fraction; negative = default)");
        galibr::tools::add_gpinit_options(app, o->gp_init);
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
