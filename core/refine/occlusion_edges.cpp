@@ -9,6 +9,7 @@ namespace galibr::refine {
 namespace {
 constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
+constexpr int kMaxPhases = 8;
 
 // One scan-line step of elevation at LiDAR point p, seen in the image along the normal n (px): p
 // rotated by `step` about the LiDAR origin in its vertical plane, towards the normal's side.
@@ -214,6 +215,40 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     }
   }
 
+  // Ring-step model with counted phases: distinct elevations (LiDAR frame) of the foreground samples
+  // within one line step below each top / bottom edge cell's outermost sample, in the cell and the
+  // next one inward (the next line of the same scan lies a whole step in, not counted).
+  const bool count_phases = c.ring_phase_count && c.ring_shift_fraction > 0 && c.ring_step_rad > 0;
+  if (count_phases) {
+    phase_el_.assign(n * kMaxPhases, 0.0f);
+    phase_n_.assign(n, 0);
+    const float step = static_cast<float>(c.ring_step_rad), sep = step / 8;
+    auto elevation = [](const Eigen::Vector3f& p) { return std::atan2(p.z(), std::sqrt(p.x() * p.x() + p.y() * p.y())); };
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3f& o = proj_[i];
+      if (o.z() <= 0) continue;
+      const int gx = static_cast<int>(o.x()) / cell, gy = static_cast<int>(o.y()) / cell;
+      for (int dy = -1; dy <= 1; ++dy) {  // edge cell at gy + dy: this point is in it (0) or below / above it
+        const int ey = gy + dy;
+        if (ey < 0 || ey >= gh_) continue;
+        const std::size_t e = static_cast<std::size_t>(ey) * gw_ + gx;
+        if (!edge_[e] || std::abs(normal_[e].y()) <= 0.7071f) continue;
+        if (dy != 0 && (normal_[e].y() < 0) != (dy < 0)) continue;  // only the cell inward of the edge
+        const float d = depth_[e];
+        if (std::abs(o.z() - d) > 0.5f * (d * ratio + jmin)) continue;
+        const float el_out = elevation(pts[static_cast<std::size_t>(index_[e])]);
+        const float del = (normal_[e].y() < 0 ? 1.0f : -1.0f) * (el_out - elevation(pts[i]));  // >= 0 inward
+        if (del < -sep || del > step - sep) continue;
+        float* el = &phase_el_[e * kMaxPhases];
+        unsigned char& m = phase_n_[e];
+        const float ei = elevation(pts[i]);
+        bool known = false;
+        for (int j = 0; j < m && !known; ++j) known = std::abs(el[j] - ei) <= sep;
+        if (!known && m < kMaxPhases) el[m++] = ei;
+      }
+    }
+  }
+
   // Local silhouette direction: principal axis of the neighbouring edge cells.
   const int wdw = std::max(1, c.direction_window_cells);
   for (int gy = 0; gy < gh_; ++gy) {
@@ -285,7 +320,8 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
         }
         if (c.ring_shift_fraction > 0 && c.ring_step_rad > 0 && std::abs(nrm.y()) > 0.7071f) {
           const float ring = ring_step_px(p, R, t, fx, fy, cx, cy, nrm, static_cast<float>(c.ring_step_rad));
-          shift = std::max(shift, static_cast<float>(c.ring_shift_fraction) * ring);
+          const float phases = count_phases ? static_cast<float>(std::max<int>(1, phase_n_[k])) : 1.0f;
+          shift = std::max(shift, static_cast<float>(c.ring_shift_fraction) * ring * 2.0f / (phases + 1.0f));
         }
         shift = std::min(static_cast<float>(c.max_bias_correction_px), shift);
         q.x() += shift * nrm.x() * q.z() / fx;

@@ -69,6 +69,11 @@ struct OcclusionEdgeConfig {
   // (quadruped_forest y up to +6.5 cm, KITTI y -0.32 -> +1.49 cm; unseen median y -0.87 -> +0.92 cm).
   double ring_step_rad = 0;
   double ring_shift_fraction = 0;
+  // Phase-counted variant: the accumulated scans sample the edge at K distinct line phases (elevations
+  // seen from the LiDAR within one step below the outermost sample, in the cell and the next one
+  // inward, counted when more than step / 8 apart); the outermost of K uniform phases lies on average
+  // step / (K + 1) inside, so the shift is 2 x ring_shift_fraction x step / (K + 1) (K = 1: as above).
+  bool ring_phase_count = false;
 };
 
 struct OcclusionEdgePoint {
@@ -115,6 +120,8 @@ class OcclusionEdgeExtractor {
   std::vector<unsigned char> edge_;
   std::vector<unsigned char> near_top_, near_bottom_;
   std::vector<Eigen::Vector2f> normal_;
+  std::vector<float> phase_el_;               // ring_phase_count: distinct elevations per cell (kMaxPhases)
+  std::vector<unsigned char> phase_n_;        // how many of them
 };
 
 }  // namespace galibr::refine

@@ -300,6 +300,37 @@ TEST(OcclusionEdges, RingStepShiftPutsObjectTopsOnTheTrueEdge) {
   EXPECT_LT(top0, -0.3 * step_px) << "the topmost line hit lies inside the true top";
   EXPECT_LT(std::abs(top1), 0.4 * std::abs(top0));
   EXPECT_NEAR(side1, side0, 0.05) << "sides are not moved by the ring-step model";
+
+  // The eight scans accumulated into one cloud: the outermost of 8 phases lies ~step / 9 inside. The
+  // half-step shift then over-corrects; with the phases counted (ring_phase_count) it does not.
+  std::vector<Eigen::Vector3f> all;
+  for (const auto& pts : scans) all.insert(all.end(), pts.begin(), pts.end());
+  scans.assign(1, all);
+  const double acc0 = offsets(0.0, &side0, &nt0, &ns0), acc_half = offsets(0.5, &side1, &nt1, &ns1);
+  double acc_counted = 0;
+  {
+    OcclusionEdgeConfig cfg;
+    cfg.cell_px = 6;
+    cfg.gap_shift_fraction = 0;
+    cfg.ring_step_rad = step;
+    cfg.ring_shift_fraction = 0.5;
+    cfg.ring_phase_count = true;
+    OcclusionEdgeExtractor ex(cfg);
+    std::vector<OcclusionEdgePoint> edges;
+    ex.extract(K, all, T, edges);
+    int n = 0;
+    for (const auto& e : edges)
+      if (e.depth < 10 && e.normal.y() < -0.9 && std::abs(e.pixel.x() - K.cx) < K.fx * half_w / face_x - 12) {
+        acc_counted += v_top - e.pixel.y();
+        ++n;
+      }
+    ASSERT_GT(n, 10);
+    acc_counted /= n;
+  }
+  std::printf("[ring shift] accumulated 8 scans: top offset %+.2f px without, %+.2f px half-step, %+.2f px phases "
+              "counted\n", acc0, acc_half, acc_counted);
+  EXPECT_GT(acc_half, 0.25 * step_px) << "one phase assumed: over-corrected";
+  EXPECT_LT(std::abs(acc_counted), 0.5 * std::abs(acc_half));
 }
 
 TEST(Refine, RecoversPerturbedExtrinsicOnSyntheticBoxes) {

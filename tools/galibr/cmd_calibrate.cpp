@@ -82,6 +82,7 @@ struct CalibrateOptions {
   bool no_top_edges = false;
   double gap_shift = -1;
   double ring_shift = -1;
+  bool ring_phases = false;
   galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
@@ -108,6 +109,7 @@ int run(const CalibrateOptions& o) {
   cfg.refine.use_top_silhouettes = !o.no_top_edges;
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
   if (o.ring_shift >= 0) cfg.refine.occlusion.ring_shift_fraction = o.ring_shift;
+  if (o.ring_phases) cfg.refine.occlusion.ring_phase_count = true;
   o.gp_init.apply(cfg.initial_extrinsic);
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
@@ -230,6 +232,9 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--refine-ring-shift", o->ring_shift,
                       "Refinement: move object tops and bottoms outward by this fraction of the LiDAR's scan-line "
                       "step (OcclusionEdgeConfig::ring_shift_fraction; negative = default)");
+       app.add_flag("--refine-ring-phases", o->ring_phases,
+                    "Refinement: scale the ring-step shift by the line phases the accumulated scans sample "
+                    "(OcclusionEdgeConfig::ring_phase_count)");
        galibr::tools::add_gpinit_options(app, o->gp_init);
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
