@@ -9,6 +9,24 @@ namespace galibr::refine {
 namespace {
 constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
+constexpr int kMaxPhases = 8;
+
+// One scan-line step of elevation at LiDAR point p, seen in the image along the normal n (px): p
+// rotated by `step` about the LiDAR origin in its vertical plane, towards the normal's side.
+float ring_step_px(const Eigen::Vector3f& p, const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx, float fy,
+                   float cx, float cy, const Eigen::Vector2f& n, float step) {
+  const float h = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  if (!(h > 1e-3f)) return 0;
+  const float r = p.norm(), el = std::atan2(p.z(), h);
+  auto pixel = [&](float e) {
+    const float he = r * std::cos(e);
+    const Eigen::Vector3f q = R * Eigen::Vector3f(p.x() / h * he, p.y() / h * he, r * std::sin(e)) + t;
+    return Eigen::Vector2f(fx * q.x() / q.z() + cx, fy * q.y() / q.z() + cy);
+  };
+  const Eigen::Vector2f u0 = pixel(el);
+  const float up = (pixel(el + step) - u0).dot(n), down = (pixel(el - step) - u0).dot(n);
+  return std::max(0.0f, std::max(up, down));
+}
 }  // namespace
 
 void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
@@ -197,6 +215,40 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     }
   }
 
+  // Ring-step model with counted phases: distinct elevations (LiDAR frame) of the foreground samples
+  // within one line step below each top / bottom edge cell's outermost sample, in the cell and the
+  // next one inward (the next line of the same scan lies a whole step in, not counted).
+  const bool count_phases = c.ring_phase_count && c.ring_shift_fraction > 0 && c.ring_step_rad > 0;
+  if (count_phases) {
+    phase_el_.assign(n * kMaxPhases, 0.0f);
+    phase_n_.assign(n, 0);
+    const float step = static_cast<float>(c.ring_step_rad), sep = step / 8;
+    auto elevation = [](const Eigen::Vector3f& p) { return std::atan2(p.z(), std::sqrt(p.x() * p.x() + p.y() * p.y())); };
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3f& o = proj_[i];
+      if (o.z() <= 0) continue;
+      const int gx = static_cast<int>(o.x()) / cell, gy = static_cast<int>(o.y()) / cell;
+      for (int dy = -1; dy <= 1; ++dy) {  // edge cell at gy + dy: this point is in it (0) or below / above it
+        const int ey = gy + dy;
+        if (ey < 0 || ey >= gh_) continue;
+        const std::size_t e = static_cast<std::size_t>(ey) * gw_ + gx;
+        if (!edge_[e] || std::abs(normal_[e].y()) <= 0.7071f) continue;
+        if (dy != 0 && (normal_[e].y() < 0) != (dy < 0)) continue;  // only the cell inward of the edge
+        const float d = depth_[e];
+        if (std::abs(o.z() - d) > 0.5f * (d * ratio + jmin)) continue;
+        const float el_out = elevation(pts[static_cast<std::size_t>(index_[e])]);
+        const float del = (normal_[e].y() < 0 ? 1.0f : -1.0f) * (el_out - elevation(pts[i]));  // >= 0 inward
+        if (del < -sep || del > step - sep) continue;
+        float* el = &phase_el_[e * kMaxPhases];
+        unsigned char& m = phase_n_[e];
+        const float ei = elevation(pts[i]);
+        bool known = false;
+        for (int j = 0; j < m && !known; ++j) known = std::abs(el[j] - ei) <= sep;
+        if (!known && m < kMaxPhases) el[m++] = ei;
+      }
+    }
+  }
+
   // Local silhouette direction: principal axis of the neighbouring edge cells.
   const int wdw = std::max(1, c.direction_window_cells);
   for (int gy = 0; gy < gh_; ++gy) {
@@ -260,10 +312,18 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
           q.x() += shift * nrm.x() * q.z() / fx;
           q.y() += shift * nrm.y() * q.z() / fy;
         }
-      } else if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
-        e.spacing_px = score_[k] - score2_[k];
-        const float shift = std::min(static_cast<float>(c.max_bias_correction_px),
-                                     static_cast<float>(c.gap_shift_fraction) * e.spacing_px);
+      } else {
+        float shift = 0;
+        if (c.gap_shift_fraction > 0 && std::isfinite(score2_[k])) {
+          e.spacing_px = score_[k] - score2_[k];
+          shift = static_cast<float>(c.gap_shift_fraction) * e.spacing_px;
+        }
+        if (c.ring_shift_fraction > 0 && c.ring_step_rad > 0 && std::abs(nrm.y()) > 0.7071f) {
+          const float ring = ring_step_px(p, R, t, fx, fy, cx, cy, nrm, static_cast<float>(c.ring_step_rad));
+          const float phases = count_phases ? static_cast<float>(std::max<int>(1, phase_n_[k])) : 1.0f;
+          shift = std::max(shift, static_cast<float>(c.ring_shift_fraction) * ring * 2.0f / (phases + 1.0f));
+        }
+        shift = std::min(static_cast<float>(c.max_bias_correction_px), shift);
         q.x() += shift * nrm.x() * q.z() / fx;
         q.y() += shift * nrm.y() * q.z() / fy;
       }
