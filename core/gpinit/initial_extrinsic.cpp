@@ -162,6 +162,13 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   for (int k = 0; k < n; ++k) { n_loc[k] = kfs[k].n_l; d_loc[k] = kfs[k].d_l; }
   std::vector<GroundIndex> ground_index(n);  // built on first use
   JointMotionResult joint;                    // the joint rotation + lever-arm solve (last iteration)
+  // Last pass's ground rows (keyframe, local LiDAR plane, mean camera point): the split-half height.
+  struct GroundUsed {
+    int k;
+    Vec3 n_l, m_c;
+    double d_l;
+  };
+  std::vector<GroundUsed> ground_used;
   for (int iter = 0; iter < cfg.iterations; ++iter) {
     if (iter > 0 && cfg.local_normals) {
       const Mat3 R_l_c = R.transpose();
@@ -269,6 +276,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       double d_l = 0;
     };
     std::vector<Row> rows;
+    ground_used.clear();
     for (int k = 0; k < n; ++k) {
       if (!out.plane_kept[k] || kfs[k].camera_ground.empty()) continue;
       std::vector<Vec3> pl;
@@ -307,6 +315,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       r.d_l = dl;
       r.m_c = mean_c;
       rows.push_back(r);
+      ground_used.push_back(GroundUsed{k, nl, mean_c, dl});
     }
     ground_rows = static_cast<int>(rows.size());
     for (const auto& mo : motions) {
@@ -523,6 +532,29 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     const WahbaResult h0 = solve_wahba(half[0]), h1 = solve_wahba(half[1]);
     if (h0.ok && h1.ok) split = geometry::so3_log(h0.R * h1.R.transpose()).norm();
     out.quality["gpinit_split_half_deg"] = split >= 0 ? geometry::rad2deg(split) : -1;
+    // Data-driven sigma floors from the same two halves (half their difference; two independent
+    // halves of sigma s * sqrt(2) differ by 2 s RMS): the rotation about each camera axis, and the
+    // height as the mean signed distance of the camera ground points to the local LiDAR plane under
+    // the final solution, first half against second half.
+    Vec3 floor_rot = -Vec3::Ones();
+    if (h0.ok && h1.ok) floor_rot = 0.5 * geometry::so3_log(h0.R * h1.R.transpose()).cwiseAbs();
+    double hsum[2] = {0, 0};
+    int hcnt[2] = {0, 0};
+    const Mat3 R_l_c = R.transpose();
+    for (const auto& gu : ground_used) {
+      const int h = gu.k < split_k ? 0 : 1;
+      hsum[h] += gu.n_l.dot(R_l_c * (scale * gu.m_c) + t_l_c) + gu.d_l;
+      ++hcnt[h];
+    }
+    const double floor_h = hcnt[0] > 0 && hcnt[1] > 0 ? 0.5 * std::abs(hsum[0] / hcnt[0] - hsum[1] / hcnt[1]) : -1;
+    for (int i = 0; i < 3; ++i) out.quality["gpinit_floor_rot_" + std::to_string(i) + "_deg"] = floor_rot[i] >= 0 ? geometry::rad2deg(floor_rot[i]) : -1;
+    out.quality["gpinit_floor_height_m"] = floor_h;
+    // Opt-in: the halves' disagreement added in quadrature (an error the formal covariance does
+    // not model, e.g. a ground-row bias that changes along the window); README "Camera GP-init".
+    if (cfg.sigma_floor_halves) {
+      if (floor_h > 0) out.sigma[1] = std::hypot(out.sigma[1], floor_h);
+      if (floor_rot[0] > 0) out.sigma[3] = std::hypot(out.sigma[3], floor_rot[0]);
+    }
     std::string bad;
     char buf[160];
     if (rms_n > cfg.max_normal_rms_rad) {

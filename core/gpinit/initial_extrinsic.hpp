@@ -121,6 +121,12 @@ struct InitialExtrinsicConfig {
   // 5.9-8.6 cm -> held at zero (-3.7 / 3.4 / -4.8 / -3.0 / -4.1 cm, sigma 86 cm).
   bool lever_arm_from_turns = true;
   bool unsolved_variance_is_prior = true;
+  // Add half the difference of the first and the second half of the keyframe window (quality
+  // gpinit_floor_height_m, gpinit_floor_rot_0_deg, written either way) in quadrature to the height
+  // sigma (camera y) and to the rotation sigma about the camera x. Off by default (69 sims: |err| /
+  // sigma beyond 3 on h 7 -> 2 runs, on rot x 9 -> 1, KITTI sigma_y 3.04 -> 4.8 cm; README "Camera
+  // GP-init"; not checked on refinement or `converged` yet).
+  bool sigma_floor_halves = false;
 };
 
 struct InitialExtrinsic {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 using namespace galibr;
@@ -151,6 +152,28 @@ TEST(GpinitInitialExtrinsic, StraightDriveRotationAndHeightWithLargeHorizontalSi
   // error within it.
   EXPECT_GT(r.sigma[0], 0.05);
   EXPECT_LT(std::abs(e.translation.x()), 3 * r.sigma[0]);
+}
+
+TEST(GpinitInitialExtrinsic, SigmaFloorHalvesAddsTheHalvesOnlyToHeightAndCameraXRotation) {
+  // Noisy normals: the two halves of the window disagree by a measurable amount.
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(11);
+  const auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng, 0.02);
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs);
+  InitialExtrinsicConfig floored;
+  floored.sigma_floor_halves = true;
+  const InitialExtrinsic r1 = solve_initial_extrinsic(kfs, floored);
+  ASSERT_TRUE(r0.ok) << r0.reason;
+  ASSERT_TRUE(r1.ok) << r1.reason;
+  const double fh = r0.quality.at("gpinit_floor_height_m"), fr = deg2rad(r0.quality.at("gpinit_floor_rot_0_deg"));
+  ASSERT_GT(fh, 0);
+  ASSERT_GT(fr, 0);
+  // Written either way, the same floors; the flag changes nothing but the two sigmas.
+  EXPECT_DOUBLE_EQ(r1.quality.at("gpinit_floor_height_m"), fh);
+  EXPECT_DOUBLE_EQ(r1.sigma[1], std::hypot(r0.sigma[1], fh));
+  EXPECT_DOUBLE_EQ(r1.sigma[3], std::hypot(r0.sigma[3], fr));
+  for (int i : {0, 2, 4, 5}) EXPECT_DOUBLE_EQ(r1.sigma[i], r0.sigma[i]) << i;
+  EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
 }
 
 TEST(GpinitInitialExtrinsic, TurnsMakeTheLeverArmObservable) {

@@ -30,6 +30,7 @@ TEST(GpInitOptions, NoOptionKeepsTheDefaults) {
   EXPECT_EQ(c.joint_ground_rotation, d.joint_ground_rotation);
   EXPECT_EQ(c.rows_correct_scale, d.rows_correct_scale);
   EXPECT_EQ(c.local_matched_weights, d.local_matched_weights);
+  EXPECT_EQ(c.sigma_floor_halves, d.sigma_floor_halves);
 }
 
 TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
@@ -44,6 +45,9 @@ TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
   EXPECT_TRUE(parsed({"--joint-ground-rotation"}).joint_ground_rotation);
   EXPECT_FALSE(parsed({"--hold-scale"}).rows_correct_scale);
   EXPECT_DOUBLE_EQ(parsed({"--motion-chord", "0.5"}).motion_chord_s, 0.5);
+  const auto sf = parsed({"--sigma-floor-halves"});
+  EXPECT_NE(sf.sigma_floor_halves, d.sigma_floor_halves);
+  EXPECT_EQ(sf.local_matched_weights, d.local_matched_weights);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@ void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
   if (joint_ground_rotation) cfg.joint_ground_rotation = true;
   if (hold_scale) cfg.rows_correct_scale = false;
   if (matched_weights) cfg.local_matched_weights = true;
+  if (sigma_floor_halves) cfg.sigma_floor_halves = true;
 }
 
 void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
@@ -22,6 +23,8 @@ void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
                "A/B: GP-init keeps the chord scale (no correction from its step lengths either)");
   app.add_flag("--matched-weights", o.matched_weights,
                "A/B: GP-init's local LiDAR plane weighted so that every camera ground point counts once");
+  app.add_flag("--sigma-floor-halves", o.sigma_floor_halves,
+               "GP-init: add half the first/second-half difference in quadrature to the height and camera-x rotation sigmas");
 }
 
 }  // namespace galibr::tools

@@ -13,10 +13,12 @@ struct GpInitOptions {
   bool joint_ground_rotation = false;
   bool hold_scale = false;
   bool matched_weights = false;
+  bool sigma_floor_halves = false;
   void apply(gpinit::InitialExtrinsicConfig& cfg) const;
 };
 
-// --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale, --matched-weights.
+// --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale, --matched-weights,
+// --sigma-floor-halves.
 void add_gpinit_options(CLI::App& app, GpInitOptions& o);
 
 }  // namespace galibr::tools
