@@ -30,7 +30,10 @@ Mat3 right_jacobian(const Vec3& phi) {
 // the other two eigenvectors, which the plane fit does not use. Eigen computes the smallest one's
 // vector as the kernel of (scaled C - ev0 I) whichever eigenvalue it starts with, except when ev1 ==
 // ev0 or all three are equal, where the support is rejected as line- or point-like anyway.
+// It uses Eigen's internal helpers of that solver, so it is compiled only for the Eigen series it was
+// checked against (3.4, Debian 12); any other version takes the public solver (same results, slower).
 void smallest_eigen(const Eigen::Matrix3f& C, Eigen::Vector3f& ev, Eigen::Vector3f& n) {
+#if EIGEN_VERSION_AT_LEAST(3, 4, 0) && !EIGEN_VERSION_AT_LEAST(3, 4, 90)
   using Direct = Eigen::internal::direct_selfadjoint_eigenvalues<Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>, 3, false>;
   const float shift = C.trace() / 3.0f;
   Eigen::Matrix3f scaled = C.selfadjointView<Eigen::Lower>();
@@ -48,6 +51,12 @@ void smallest_eigen(const Eigen::Matrix3f& C, Eigen::Vector3f& ev, Eigen::Vector
   }
   ev *= scale;
   ev.array() += shift;
+#else
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+  es.computeDirect(C);
+  ev = es.eigenvalues();
+  n = es.eigenvectors().col(0);
+#endif
 }
 
 }  // namespace
