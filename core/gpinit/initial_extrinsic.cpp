@@ -528,16 +528,16 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     const double rms_n = cn ? std::sqrt(s2n / cn) : 0, rms_v = cv ? std::sqrt(s2v / cv) : 0;
     out.quality["gpinit_normal_rms_deg"] = geometry::rad2deg(rms_n);
     out.quality["gpinit_motion_rms_deg"] = geometry::rad2deg(rms_v);
-    double split = -1;
     const WahbaResult h0 = solve_wahba(half[0]), h1 = solve_wahba(half[1]);
-    if (h0.ok && h1.ok) split = geometry::so3_log(h0.R * h1.R.transpose()).norm();
+    const bool halves_ok = h0.ok && h1.ok;
+    const Vec3 split_rot = halves_ok ? Vec3(geometry::so3_log(h0.R * h1.R.transpose())) : Vec3::Zero();
+    const double split = halves_ok ? split_rot.norm() : -1;
     out.quality["gpinit_split_half_deg"] = split >= 0 ? geometry::rad2deg(split) : -1;
     // Data-driven sigma floors from the same two halves (half their difference; two independent
     // halves of sigma s * sqrt(2) differ by 2 s RMS): the rotation about each camera axis, and the
     // height as the mean signed distance of the camera ground points to the local LiDAR plane under
     // the final solution, first half against second half.
-    Vec3 floor_rot = -Vec3::Ones();
-    if (h0.ok && h1.ok) floor_rot = 0.5 * geometry::so3_log(h0.R * h1.R.transpose()).cwiseAbs();
+    const Vec3 floor_rot = halves_ok ? Vec3(0.5 * split_rot.cwiseAbs()) : Vec3(-Vec3::Ones());
     double hsum[2] = {0, 0};
     int hcnt[2] = {0, 0};
     const Mat3 R_l_c = R.transpose();
