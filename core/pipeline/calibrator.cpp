@@ -221,6 +221,15 @@ struct Calibrator::Impl {
     std::vector<Eigen::Vector3f> out;
     const std::int64_t half = static_cast<std::int64_t>(cfg.pipeline.refine_accumulate_s * 1e9);
     const Isometry3 T_l_w = T_w_l.inverse();
+    // Exact sizes first: a growing vector holds up to twice its points (these are kept per candidate).
+    std::size_t n_out = 0, n_ground = 0;
+    for (const auto& s : samples) {
+      if (s.stamp_ns < t - half || s.stamp_ns > t + half || s.non_ground.empty()) continue;
+      n_out += s.non_ground.size();
+      n_ground += s.ground.size();
+    }
+    out.reserve(n_out);
+    if (ground != nullptr) ground->reserve(ground->size() + n_ground);
     for (const auto& s : samples) {
       if (s.stamp_ns < t - half || s.stamp_ns > t + half || s.non_ground.empty()) continue;
       const Eigen::Isometry3f T = (T_l_w * s.T_world_lidar).cast<float>();
@@ -568,12 +577,16 @@ struct Calibrator::Impl {
   // non-ground LiDAR points accumulated over ±refine_accumulate_s with odometry, in the LiDAR
   // frame at the image time. The GP-init result stays in result.T_camera_lidar_init.
   void run_refinement() {
+    // The candidates' point clouds are moved into the keyframes for the refinement and back after it
+    // (copies were ~20 MB of the peak on KITTI). Reserved: RefineKeyframe's move is not noexcept
+    // (cv::Mat), so a growing vector would copy every keyframe's clouds.
     std::vector<refine::RefineKeyframe> kfs;
-    for (const auto& c : refine_candidates) {
+    kfs.reserve(refine_candidates.size());
+    for (auto& c : refine_candidates) {
       refine::RefineKeyframe k;
       k.image = c.image;
-      k.points = c.points;
-      k.ground = c.ground;
+      k.points = std::move(c.points);
+      k.ground = std::move(c.ground);
       k.stamp_ns = c.stamp_ns;
       // The LiDAR's motion at the image time: the refiner estimates the LiDAR-camera time offset.
       k.has_motion = lidar_velocity(c.stamp_ns, &k.velocity) && lidar_angular_velocity(c.stamp_ns, &k.angular_velocity);
@@ -584,6 +597,10 @@ struct Calibrator::Impl {
     refine::RefineConfig rc = cfg.refine;
     if (!(rc.occlusion.ring_step_rad > 0)) rc.occlusion.ring_step_rad = line_spacing_rad;
     const refine::RefineResult r = refine::refine_extrinsic(rc, intrinsics, kfs, result.T_camera_lidar_init, gp.sigma);
+    for (std::size_t i = 0; i < kfs.size(); ++i) {
+      refine_candidates[i].points = std::move(kfs[i].points);
+      refine_candidates[i].ground = std::move(kfs[i].ground);
+    }
     result.timings_s["refine"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result.timings_s["refine_cpu"] = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // process CPU
     refine::apply_to_result(r, result);
