@@ -175,6 +175,7 @@ struct Problem {
   std::vector<KeyframeLines>* lines = nullptr;
   const std::vector<RefineKeyframe>* keyframes = nullptr;
   const std::vector<int>* cell_px = nullptr;  // per keyframe: depth-image cell size (chosen once)
+  const std::vector<ElevationTanRange>* elevation = nullptr;  // per keyframe: its cloud's elevation range
   std::vector<int> kf_ids;  // which keyframes take part
   bool estimate_dt = false;  // the time offset is a parameter (else held at 0)
   double prior_lambda = 0;   // LM weight of the time-offset prior (px^2 / s^2)
@@ -244,7 +245,9 @@ void extract_samples(const Problem& P, const Isometry3& T, double dt, LevelState
     // residuals below use the full motion).
     Isometry3 T_view = T;
     if (P.estimate_dt && kf.has_motion) T_view.translation() -= dt * (T.linear() * kf.velocity);
-    ex.extract(*P.K, kf.points, T_view, edges, kf.ground.empty() ? nullptr : &kf.ground, cell);
+    const ElevationTanRange* elevation =
+        P.elevation != nullptr ? &(*P.elevation)[static_cast<std::size_t>(P.kf_ids[i])] : nullptr;
+    ex.extract(*P.K, kf.points, T_view, edges, kf.ground.empty() ? nullptr : &kf.ground, cell, elevation);
     int valid = 0;
     // Top silhouettes (background above: image normal within 45 deg of up), when switched off.
     auto is_top = [&c](const OcclusionEdgePoint& e) { return !c.use_top_silhouettes && e.normal.y() < -0.7071f; };
@@ -698,6 +701,10 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
       cells[i] = ex.choose_cell_size(K, keyframes[i].points, T_init);
   }
   P.cell_px = &cells;
+  // The clouds' elevation ranges, once (every level of every solve extracts each keyframe again).
+  std::vector<ElevationTanRange> elevation(keyframes.size());
+  for (std::size_t i = 0; i < keyframes.size(); ++i) elevation[i] = elevation_tan_range(keyframes[i].points);
+  P.elevation = &elevation;
   // Basin search over the start's weak translation axes.
   std::vector<ChamferMaps> chamfer;
   for (int a = 0; a < 3; ++a) {

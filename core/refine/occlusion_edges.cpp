@@ -29,6 +29,18 @@ float ring_step_px(const Eigen::Vector3f& p, const Eigen::Matrix3f& R, const Eig
 }
 }  // namespace
 
+ElevationTanRange elevation_tan_range(const std::vector<Eigen::Vector3f>& pts) {
+  ElevationTanRange r;
+  for (const auto& p : pts) {
+    const float h2 = p.x() * p.x() + p.y() * p.y();
+    if (!(h2 > 1e-12f)) continue;
+    const float te = p.z() / std::sqrt(h2);
+    r.max = std::max(r.max, te);
+    r.min = std::min(r.min, te);
+  }
+  return r;
+}
+
 void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
                                      const Isometry3& T) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
@@ -64,12 +76,15 @@ int OcclusionEdgeExtractor::choose_cell_from_projection(const CameraIntrinsics& 
     return static_cast<double>(cells) * C * C;
   };
   const int max_cell = std::max(1, c.max_cell_px);
-  double a = area(1);
-  for (int C = 1; C < max_cell; ++C) {
-    const double a2 = area(2 * C);
-    if (a >= c.dense_area_ratio * a2) return C;
-    a = area(C + 1);
-  }
+  // area(C) for C up to 2 * max_cell, each computed once (the loop asks for C + 1 after 2C).
+  area_memo_.assign(static_cast<std::size_t>(2 * max_cell + 1), -1.0);
+  auto area_of = [&](int C) {
+    double& m = area_memo_[static_cast<std::size_t>(C)];
+    if (m < 0) m = area(C);
+    return m;
+  };
+  for (int C = 1; C < max_cell; ++C)
+    if (area_of(C) >= c.dense_area_ratio * area_of(2 * C)) return C;
   return max_cell;
 }
 
@@ -82,7 +97,8 @@ int OcclusionEdgeExtractor::choose_cell_size(const CameraIntrinsics& K, const st
 
 void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts,
                                      const Isometry3& T, std::vector<OcclusionEdgePoint>& out,
-                                     const std::vector<Eigen::Vector3f>* background, int cell_px) {
+                                     const std::vector<Eigen::Vector3f>* background, int cell_px,
+                                     const ElevationTanRange* elevation) {
   out.clear();
   const OcclusionEdgeConfig& c = config_;
   if (K.width <= 0 || K.height <= 0 || pts.empty()) return;
@@ -101,14 +117,8 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
 
   // Elevation range of the cloud (LiDAR frame): the sensor's own vertical field of view.
   // Compared as tan(elevation) = z / horizontal range (monotonic; no atan per point).
-  float tan_max = -1e9f, tan_min = 1e9f;
-  for (const auto& p : pts) {
-    const float h2 = p.x() * p.x() + p.y() * p.y();
-    if (!(h2 > 1e-12f)) continue;
-    const float te = p.z() / std::sqrt(h2);
-    tan_max = std::max(tan_max, te);
-    tan_min = std::min(tan_min, te);
-  }
+  const ElevationTanRange range = elevation != nullptr ? *elevation : elevation_tan_range(pts);
+  const float tan_max = range.max, tan_min = range.min;
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
   const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy);

@@ -87,6 +87,14 @@ struct OcclusionEdgePoint {
 };
 
 // Reusable extractor (depth image buffers kept between calls).
+// The cloud's elevation range as tan(elevation) = z / horizontal range (LiDAR frame): the sensor's
+// own vertical field of view, which extract() needs. It depends on the points only, not on the
+// extrinsic: a caller extracting one cloud many times computes it once (elevation_tan_range()).
+struct ElevationTanRange {
+  float min = 1e9f, max = -1e9f;
+};
+ElevationTanRange elevation_tan_range(const std::vector<Eigen::Vector3f>& points_lidar);
+
 class OcclusionEdgeExtractor {
  public:
   explicit OcclusionEdgeExtractor(const OcclusionEdgeConfig& config = {}) : config_(config) {}
@@ -96,9 +104,11 @@ class OcclusionEdgeExtractor {
   // `cell_px` > 0 fixes the depth-image cell size for this call (e.g. one chosen once per keyframe
   // with choose_cell_size(): it depends on the LiDAR's sampling, hardly on the extrinsic);
   // 0 = config().cell_px, or automatic when that is 0.
+  // `elevation` (optional): elevation_tan_range(points_lidar), computed here when null.
   void extract(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
                const Isometry3& T_camera_lidar, std::vector<OcclusionEdgePoint>& out,
-               const std::vector<Eigen::Vector3f>* background_lidar = nullptr, int cell_px = 0);
+               const std::vector<Eigen::Vector3f>* background_lidar = nullptr, int cell_px = 0,
+               const ElevationTanRange* elevation = nullptr);
   // The automatic cell size (see OcclusionEdgeConfig::cell_px) for these points and extrinsic.
   int choose_cell_size(const CameraIntrinsics& intrinsics, const std::vector<Eigen::Vector3f>& points_lidar,
                        const Isometry3& T_camera_lidar);
@@ -113,6 +123,7 @@ class OcclusionEdgeExtractor {
   std::vector<Eigen::Vector3f> proj_;  // per point: u, v, z (camera frame) of the last project()
   int gw_ = 0, gh_ = 0, cell_ = 1;
   std::vector<unsigned char> occupancy_;
+  std::vector<double> area_memo_;  // choose_cell_from_projection: area per cell size
   std::vector<float> depth_;      // per cell, +inf when empty
   std::vector<float> score_;      // outermost-point score per silhouette cell
   std::vector<float> score2_;     // the next distinct score in the cell (sampling-gap shift)
