@@ -215,6 +215,8 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
     Match& m = matches_[s];
     const std::uint32_t i = source_[s];
     const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
+    m.body = pb;
+    m.rotated = pb - v_body * tau_[i];
     const Eigen::Vector3f q = Rf * pb + pf;
     if (!full && (q - m.query).squaredNorm() < reuse2) {
       matched += m.valid;  // barely moved since its last search: same neighbours, same plane
@@ -268,8 +270,7 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
   return matched;
 }
 
-void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
-                               const Eigen::Vector3f& w, Mat6& A, Vec6& b, double& rms_range2) const {
+void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, Mat6& A, Vec6& b, double& rms_range2) const {
   // Residual of a source point (raw p_i at time tau_i from the reference time), deskewed with the
   // current twist: r = n^T (R Exp(w tau) p_i + v tau + p) + d. Only the pose rows are used:
   // [dtheta, dp] = [Exp(w tau) p_i x R^T n, n]. The twist is left to the motion model (its p-v
@@ -284,14 +285,11 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
   for (std::size_t s = 0; s < source_.size(); ++s) {
     const Match& m = matches_[s];
     if (!m.valid) continue;
-    const std::uint32_t i = source_[s];
-    const float tau = tau_[i];
-    const Eigen::Vector3f pb = deskew_point(raw_[i], tau, v_body, w);
-    const Eigen::Vector3f q = Rf * pb + pf;
+    const Eigen::Vector3f q = Rf * m.body + pf;
     const double r = static_cast<double>(m.normal.dot(q) + m.d);
     const double wt = 1.0 / (1.0 + r * r / c2);
     const Vec3 n = m.normal.cast<double>();
-    const Vec3 prot = (pb - v_body * tau).cast<double>();  // Exp(w tau) p_i
+    const Vec3 prot = m.rotated.cast<double>();  // Exp(w tau) p_i
     Vec6 g;
     g.head<3>() = prot.cross(R.transpose() * n);
     g.tail<3>() = n;
@@ -304,8 +302,7 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
 }
 
-double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
-                                     const Eigen::Vector3f& w) {
+double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p) {
   if (!config_.adaptive_robust_scale) return config_.robust_scale;
   residual_scratch_.clear();
   const Eigen::Matrix3f Rf = R.cast<float>();
@@ -313,8 +310,7 @@ double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p, const Eigen::
   for (std::size_t s = 0; s < source_.size(); ++s) {
     const Match& m = matches_[s];
     if (!m.valid) continue;
-    const std::uint32_t i = source_[s];
-    const Eigen::Vector3f q = Rf * deskew_point(raw_[i], tau_[i], v_body, w) + pf;
+    const Eigen::Vector3f q = Rf * m.body + pf;
     residual_scratch_.push_back(std::abs(m.normal.dot(q) + m.d));
   }
   if (residual_scratch_.empty()) return config_.robust_scale;
@@ -400,7 +396,7 @@ void IeskfOdometry::update() {
         wf = w_.cast<float>();
       }
       result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
-      robust_c_ = residual_scale(R_, p_, v_body, wf);
+      robust_c_ = residual_scale(R_, p_);
       ++associations;
       result_.associations = associations;
       need_assoc = false;
@@ -429,7 +425,7 @@ void IeskfOdometry::update() {
     Mat6 A;
     Vec6 b;
     double rms2 = 1.0;
-    accumulate(R_, p_, v_body, wf, A, b, rms2);
+    accumulate(R_, p_, A, b, rms2);
     // Degeneracy analysis, per block (see OdometryConfig::degeneracy_*).
     const double L = std::sqrt(std::max(rms2, 1e-6));
     const int weak = analyse_degeneracy(A, L);

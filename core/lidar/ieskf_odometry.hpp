@@ -190,9 +190,9 @@ class IeskfOdometry {
   void choose_line_spacing();
   void propagate(double dt);
   int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
-  void accumulate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
-                  Mat6& A, Vec6& b, double& rms_range2) const;
-  double residual_scale(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w);
+  // Both use the points as deskewed by the latest associate() (Match::body, Match::rotated).
+  void accumulate(const Mat3& R, const Vec3& p, Mat6& A, Vec6& b, double& rms_range2) const;
+  double residual_scale(const Mat3& R, const Vec3& p);
   void update();
   int analyse_degeneracy(const Mat6& A, double L);  // fills result_'s degeneracy fields; weak count
   void insert_map();
@@ -228,6 +228,11 @@ class IeskfOdometry {
   struct Match {
     Eigen::Vector3f normal;  // world
     Eigen::Vector3f query;   // world position of the point when its neighbours were searched
+    // The point deskewed with the twist of the latest association (LiDAR frame at the reference
+    // time) and its rotated part Exp(w tau) p: the twist is held through the Gauss-Newton steps, so
+    // they reuse these instead of deskewing again at every step.
+    Eigen::Vector3f body;
+    Eigen::Vector3f rotated;
     float d = 0;             // n.x + d = 0
     bool valid = false;
   };

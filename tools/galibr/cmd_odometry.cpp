@@ -27,6 +27,8 @@ struct OdometryArgs {
   int max_scans = -1;
   double voxel = 0;
   double source_voxel_factor = lidar::OdometryConfig{}.source_voxel_factor;
+  double reassociate_shift = lidar::OdometryConfig{}.reassociate_shift;
+  int max_associations = lidar::OdometryConfig{}.max_associations;
   PlaneSupportOptions plane_support;
   double rate = 10.0;
   bool quiet = false;
@@ -43,6 +45,8 @@ int run_odometry(const OdometryArgs& a) {
   lidar::OdometryConfig cfg;
   cfg.voxel_size = a.voxel;
   cfg.source_voxel_factor = a.source_voxel_factor;
+  cfg.reassociate_shift = a.reassociate_shift;
+  cfg.max_associations = a.max_associations;
   a.plane_support.apply(cfg);
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
@@ -114,6 +118,13 @@ static const bool registered = register_command({
       app.add_option("--source-voxel-factor", a->source_voxel_factor,
                      "registered points: one per (factor x voxel) voxel (OdometryConfig::source_voxel_factor)")
           ->check(CLI::PositiveNumber);
+      app.add_option("--reassociate-shift", a->reassociate_shift,
+                     "a re-association keeps a point's plane while it moved less than this fraction of the voxel "
+                     "(diagnostic: OdometryConfig::reassociate_shift)")
+          ->check(CLI::NonNegativeNumber);
+      app.add_option("--max-associations", a->max_associations,
+                     "neighbour searches per scan at most (diagnostic: OdometryConfig::max_associations)")
+          ->check(CLI::Range(1, 16));
       add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");
       app.add_flag("--no-deskew", a->no_deskew, "register sweeps as measured (diagnostic: OdometryConfig::deskew)");
