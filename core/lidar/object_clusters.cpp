@@ -1,4 +1,5 @@
 #include "core/lidar/object_clusters.hpp"
+#include "core/lidar/floor_int.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -107,9 +108,9 @@ bool ObjectClusterer::occupy(const Eigen::Vector3f* pts, const PointLabel* label
     if (labels[i] != PointLabel::kNonGround) continue;
     const Eigen::Vector3f& p = pts[i];
     if (p.squaredNorm() > rmax2) continue;
-    const std::int32_t x = static_cast<std::int32_t>(std::floor(p.x() * inv));
-    const std::int32_t y = static_cast<std::int32_t>(std::floor(p.y() * inv));
-    const std::int32_t z = static_cast<std::int32_t>(std::floor(p.z() * inv));
+    const std::int32_t x = floor_to_int(p.x() * inv);
+    const std::int32_t y = floor_to_int(p.y() * inv);
+    const std::int32_t z = floor_to_int(p.z() * inv);
     if (lv >= 0 && x == lx && y == ly && z == lz) {
       point_voxel_[i] = lv;
       continue;

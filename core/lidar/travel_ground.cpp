@@ -1,4 +1,5 @@
 #include "core/lidar/travel_ground.hpp"
+#include "core/lidar/floor_int.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -156,8 +157,8 @@ const TravelStats& TravelGroundSegmenter::segment(const Eigen::Vector3f* pts, st
     node_of_[i] = -1;
     const float r2 = q.x() * q.x() + q.y() * q.y();
     if (!(r2 >= rmin2 && r2 < rmax2)) continue;
-    const int r = static_cast<int>(std::floor((q.x() + half) / res));
-    const int c = static_cast<int>(std::floor((q.y() + half) / res));
+    const int r = floor_to_int((q.x() + half) / res);
+    const int c = floor_to_int((q.y() + half) / res);
     if (r < 0 || r >= rows_ || c < 0 || c >= cols_) continue;
     const float dx = q.x() + half - (static_cast<float>(r) + 0.5f) * res;
     const float dy = q.y() + half - (static_cast<float>(c) + 0.5f) * res;

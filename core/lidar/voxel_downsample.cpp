@@ -1,4 +1,5 @@
 #include "core/lidar/voxel_downsample.hpp"
+#include "core/lidar/floor_int.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,9 +26,9 @@ VoxelDownsampler::Add VoxelDownsampler::add(const Eigen::Vector3f& p, float inv)
   if (have_last_ && fx >= last_lo_[0] && fx < last_lo_[0] + 1.0f && fy >= last_lo_[1] && fy < last_lo_[1] + 1.0f &&
       fz >= last_lo_[2] && fz < last_lo_[2] + 1.0f)
     return Add::kDuplicate;
-  const std::int32_t x = static_cast<std::int32_t>(std::floor(fx));
-  const std::int32_t y = static_cast<std::int32_t>(std::floor(fy));
-  const std::int32_t z = static_cast<std::int32_t>(std::floor(fz));
+  const std::int32_t x = floor_to_int(fx);
+  const std::int32_t y = floor_to_int(fy);
+  const std::int32_t z = floor_to_int(fz);
   if (have_last_ && x == last_[0] && y == last_[1] && z == last_[2]) return Add::kDuplicate;
   have_last_ = true;
   last_lo_[0] = static_cast<float>(x);

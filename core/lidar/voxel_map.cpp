@@ -1,4 +1,5 @@
 #include "core/lidar/voxel_map.hpp"
+#include "core/lidar/floor_int.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -47,9 +48,9 @@ void VoxelMap::clear(double voxel_size) {
 }
 
 VoxelMap::Key VoxelMap::key_of(const Point& p) const {
-  return {static_cast<std::int32_t>(std::floor(p.x() * inv_voxel_)),
-          static_cast<std::int32_t>(std::floor(p.y() * inv_voxel_)),
-          static_cast<std::int32_t>(std::floor(p.z() * inv_voxel_))};
+  return {floor_to_int(p.x() * inv_voxel_),
+          floor_to_int(p.y() * inv_voxel_),
+          floor_to_int(p.z() * inv_voxel_)};
 }
 
 std::uint32_t VoxelMap::hash(const Key& k) const {
@@ -159,9 +160,9 @@ int VoxelMap::nearest(const Point& q, int k, float max_dist2, Point* out, float*
   k = std::clamp(k, 1, 8);
   int found = 0;
   const float fx = q.x() * inv_voxel_, fy = q.y() * inv_voxel_, fz = q.z() * inv_voxel_;
-  const std::int32_t kx = static_cast<std::int32_t>(std::floor(fx));
-  const std::int32_t ky = static_cast<std::int32_t>(std::floor(fy));
-  const std::int32_t kz = static_cast<std::int32_t>(std::floor(fz));
+  const std::int32_t kx = floor_to_int(fx);
+  const std::int32_t ky = floor_to_int(fy);
+  const std::int32_t kz = floor_to_int(fz);
   const std::int32_t dx = (fx - static_cast<float>(kx)) < 0.5f ? -1 : 1;
   const std::int32_t dy = (fy - static_cast<float>(ky)) < 0.5f ? -1 : 1;
   const std::int32_t dz = (fz - static_cast<float>(kz)) < 0.5f ? -1 : 1;
