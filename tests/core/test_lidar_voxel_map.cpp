@@ -1,4 +1,5 @@
 // Fixed-capacity voxel map: capacity never exceeded, LRU eviction order, nearest-neighbour queries.
+#include "core/lidar/floor_int.hpp"
 #include "core/lidar/voxel_downsample.hpp"
 #include "core/lidar/voxel_map.hpp"
 #include "tests/alloc_counter.hpp"
@@ -7,15 +8,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <set>
 #include <tuple>
+#include <vector>
 
 namespace galibr {
 namespace {
 
 using lidar::VoxelMap;
 using P = Eigen::Vector3f;
+
+TEST(FloorToInt, SameAsStdFloorOnIntegersNeighboursAndRandomValues) {
+  // The voxel keys of the map, the downsampler, TRAVEL and the clusters rely on it being std::floor.
+  std::vector<float> values = {0.0f, -0.0f, 0.5f, -0.5f, 1.0f, -1.0f, 0.999999f, -0.999999f, 1e-30f, -1e-30f,
+                               8388607.5f, -8388607.5f, 16777216.0f, -16777216.0f, 1e9f, -1e9f};
+  for (int k = -300; k <= 300; ++k) {
+    const float f = static_cast<float>(k);
+    values.push_back(f);
+    values.push_back(std::nextafter(f, -1e30f));
+    values.push_back(std::nextafter(f, 1e30f));
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-2000.0f, 2000.0f);
+  for (int i = 0; i < 100000; ++i) values.push_back(u(rng));
+  for (float f : values)
+    ASSERT_EQ(lidar::floor_to_int(f), static_cast<std::int32_t>(std::floor(f))) << "f = " << f;
+}
 
 TEST(VoxelMap, NeverExceedsCapacityAndEvictsLeastRecentlyUsed) {
   VoxelMap map({1.0, 4, 100});
