@@ -1,6 +1,7 @@
 #include "core/gpinit/initial_extrinsic.hpp"
 
 #include "core/geometry/se3.hpp"
+#include "core/gpinit/ground_map.hpp"
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/joint_motion.hpp"
 #include "core/gpinit/keyframe_chords.hpp"
@@ -88,7 +89,22 @@ Isometry3 combine_ground_poses(const Isometry3& T_ground_lidar, const Isometry3&
   return T_ground_camera.inverse() * T_ground_lidar;
 }
 
+namespace {
+InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg);
+}  // namespace
+
 InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg) {
+  if (!cfg.accumulated_ground) return solve(kfs, cfg);
+  std::vector<GpKeyframe> acc = kfs;
+  GroundMapConfig gm;
+  gm.window_s = cfg.ground_map_window_s;
+  accumulate_ground(acc, gm);
+  return solve(acc, cfg);
+}
+
+namespace {
+
+InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg) {
   InitialExtrinsic out;
   const int n = static_cast<int>(kfs.size());
   out.plane_kept.assign(n, false);
@@ -145,6 +161,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
   Vec3 t_l_c = Vec3::Zero();
   double scale = 1.0;
   Mat3 R = Mat3::Identity();
+  Mat3 R_rows = Mat3::Identity();  // the rotation the last pass's ground rows were linearised at
   WahbaResult wr;
   Eigen::Matrix4d cov_x = Eigen::Matrix4d::Identity();
   // A direction of [t_l_c, scale] is solved only when the data make it known to observed_sigma_m
@@ -383,6 +400,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     // --- rotation and lever arm jointly (joint_motion.hpp): on a curve, yaw and the forward lever
     // arm are nearly one direction of the problem, which the alternation above does not separate.
     joint = JointMotionResult{};
+    R_rows = R;
     if (cfg.joint_lever_arm) {
       JointMotionInput ji;
       ji.R_camera_lidar = R;
@@ -415,6 +433,23 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       jc.lever_arm_min_turn_rad = cfg.lever_arm_from_turns ? cfg.min_turn_rad : 0.0;
       jc.unsolved_variance_is_prior = cfg.unsolved_variance_is_prior;
       joint = solve_joint_motion(ji, jc);
+      // The ground rows were linearised at the alternation's rotation; relinearised at the joint
+      // solve's (the far camera points' height follows the rotation) and solved again, so that the
+      // height is the one for the rotation reported. The rows still do not drive the rotation.
+      for (int pass = 0; cfg.ground_rows_follow_rotation && joint.ok && pass < 3; ++pass) {
+        const Mat3 dR = joint.R_camera_lidar.transpose() - R.transpose();
+        std::size_t gi = 0;
+        for (const auto& r : rows)
+          if (r.ground) {
+            ji.ground[gi].b = r.b - r.n_l.dot(dR * r.m_c) * scale;
+            ++gi;
+          }
+        ji.R_camera_lidar = joint.R_camera_lidar;
+        ji.t_lidar_camera = joint.t_lidar_camera;
+        const JointMotionResult again = solve_joint_motion(ji, jc);
+        if (!again.ok) break;
+        joint = again;
+      }
       if (joint.ok) {
         R = joint.R_camera_lidar;
         t_l_c = joint.t_lidar_camera;
@@ -549,6 +584,47 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
     const double floor_h = hcnt[0] > 0 && hcnt[1] > 0 ? 0.5 * std::abs(hsum[0] / hcnt[0] - hsum[1] / hcnt[1]) : -1;
     for (int i = 0; i < 3; ++i) out.quality["gpinit_floor_rot_" + std::to_string(i) + "_deg"] = floor_rot[i] >= 0 ? geometry::rad2deg(floor_rot[i]) : -1;
     out.quality["gpinit_floor_height_m"] = floor_h;
+    // Two heights the data give under other, equally defensible ground models, at the final
+    // rotation and scale (their difference from the solved height is an error the formal
+    // covariance does not model; both are shared by all keyframes, so they do not average out):
+    //  - rows: the mean ground-row residual with the rows at the reported rotation instead of the
+    //    one they were solved at (the joint solve moves the rotation; 0.1 deg at 10 m = 1.7 cm);
+    //  - pointwise: every camera point against the LiDAR plane at that point alone instead of one
+    //    plane through the LiDAR ground under all of them (curved ground, sim car_rural).
+    double rows_sum = 0, pw_sum = 0;
+    int rows_cnt = 0, pw_cnt = 0;
+    for (const auto& gu : ground_used) {
+      rows_sum += gu.n_l.dot((R_l_c - R_rows.transpose()) * (scale * gu.m_c));
+      ++rows_cnt;
+      const GpKeyframe& kf = kfs[gu.k];
+      std::vector<Vec3> pl, q;
+      pl.reserve(kf.camera_ground.size());
+      q.reserve(kf.camera_ground.size());
+      for (const auto& p : kf.camera_ground) {
+        q.push_back(R_l_c * p);
+        pl.push_back(scale * q.back() + t_l_c);
+      }
+      Vec3 un, pn;
+      double ud = 0, pnq = 0, pd = 0;
+      Vec3 mean_c = Vec3::Zero();
+      for (const auto& p : kf.camera_ground) mean_c += p;
+      mean_c /= static_cast<double>(std::max<std::size_t>(kf.camera_ground.size(), 1));
+      if (!local_plane(kf, ground_index[gu.k], pl, cfg.local_radius_m, cfg.min_local_points, false, &un, &ud)) continue;
+      if (!pointwise_ground(kf, ground_index[gu.k], pl, q, cfg.local_radius_m, cfg.min_local_points, &pn, &pnq, &pd))
+        continue;
+      const double r_union = un.dot(R_l_c * (scale * mean_c) + t_l_c) + ud;
+      const double r_pw = pn.dot(t_l_c) + pnq * scale + pd;
+      pw_sum += r_union - r_pw;
+      ++pw_cnt;
+    }
+    const double model_rows_h = rows_cnt ? std::abs(rows_sum / rows_cnt) : -1;
+    const double model_pw_h = pw_cnt >= 3 ? std::abs(pw_sum / pw_cnt) : -1;
+    out.quality["gpinit_model_rows_height_m"] = model_rows_h;
+    out.quality["gpinit_model_pointwise_height_m"] = model_pw_h;
+    if (cfg.sigma_model_height) {
+      if (model_rows_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_rows_h);
+      if (model_pw_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_pw_h);
+    }
     // Opt-in: the halves' disagreement added in quadrature (an error the formal covariance does
     // not model, e.g. a ground-row bias that changes along the window); README "Camera GP-init".
     if (cfg.sigma_floor_halves) {
@@ -585,5 +661,7 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
                std::to_string(out.motions_used) + " motions, " + std::to_string(out.turns_used) + " turns";
   return out;
 }
+
+}  // namespace
 
 }  // namespace galibr::gpinit

@@ -79,6 +79,12 @@ struct InitialExtrinsicConfig {
   // 6.02 -> 3.62 / 1.35 / 1.77 / 1.86 / 4.31 / 13.04 / 2.84 / 5.38 cm: the union plane's bias had been
   // offsetting the rotation's part (pitch x 10 m) and the scale trade; not re-measured with the scale held.
   bool pointwise_ground_rows = false;
+  // The LiDAR ground of every keyframe is the window's ground accumulated in the odometry world
+  // (ground_map.hpp: one point per 0.25 m cell, the one seen from the shortest range, keyframes
+  // within +- ground_map_window_s) instead of that keyframe's own scan: the camera's ground points
+  // lie 5-15 m ahead, where one scan has a few sparse rings.
+  bool accumulated_ground = false;
+  double ground_map_window_s = 3.0;
   // The camera's metric scale (the LiDAR-chord scale, pipeline) is corrected by the translation
   // solve from the hand-eye rows' step lengths only. The ground rows never observe it: they see
   // height - (camera height) x scale along one direction, so a ground-row bias moved the scale with
@@ -114,6 +120,10 @@ struct InitialExtrinsicConfig {
   // 1.08 / 1.66 / 1.69 / 6.52 / 1.58 / 1.25 -> 1.02 / 2.70 / 0.73 / 0.49 / -0.45 / -0.54 / 1.73 /
   // 0.68 cm, rover_yard <= 0.64 cm either way, but KITTI h 0.78 -> 2.39 cm (above the paper's 1.80).
   bool joint_ground_rotation = false;
+  // The joint solve's ground rows relinearised at its own rotation and the solve repeated (3 passes):
+  // the height is the one for the reported rotation, but the rows do not pull the rotation (unlike
+  // joint_ground_rotation).
+  bool ground_rows_follow_rotation = false;
   // The joint solve decides its lever-arm directions from turns: tilts (roll/pitch wobble of the
   // motions and of the ground normals) below min_turn_rad are no lever-arm information; unsolved
   // directions get the prior's variance (JointMotionConfig::lever_arm_min_turn_rad,
@@ -127,6 +137,11 @@ struct InitialExtrinsicConfig {
   // sigma beyond 3 on h 7 -> 2 runs, on rot x 9 -> 1, KITTI sigma_y 3.04 -> 4.8 cm; README "Camera
   // GP-init"; not checked on refinement or `converged` yet).
   bool sigma_floor_halves = false;
+  // Add the height differences of two other ground models (quality gpinit_model_rows_height_m:
+  // the ground rows at the reported rotation; gpinit_model_pointwise_height_m: each camera point
+  // against the LiDAR plane at that point; both written either way) in quadrature to the height
+  // sigma (camera y).
+  bool sigma_model_height = false;
 };
 
 struct InitialExtrinsic {

@@ -176,6 +176,50 @@ TEST(GpinitInitialExtrinsic, SigmaFloorHalvesAddsTheHalvesOnlyToHeightAndCameraX
   EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
 }
 
+TEST(GpinitInitialExtrinsic, SigmaModelHeightAddsTheOtherGroundModelsOnlyToHeight) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(11);
+  auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng, 0.02);
+  // The rig's LiDAR ground (0.7 m grid) made 4 x denser along the world ground, so that every camera
+  // point has a local LiDAR plane of its own (min_local_points within local_radius_m).
+  for (auto& g : kfs) {
+    const Mat3 R_l_w = g.T_world_lidar.linear().transpose();
+    const std::vector<Vec3> base = g.lidar_ground;
+    for (const Vec3& shift : {Vec3(0.35, 0, 0), Vec3(0, 0.35, 0), Vec3(0.35, 0.35, 0)})
+      for (const Vec3& q : base) g.lidar_ground.push_back(q + R_l_w * shift);
+  }
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs);
+  InitialExtrinsicConfig with;
+  with.sigma_model_height = true;
+  const InitialExtrinsic r1 = solve_initial_extrinsic(kfs, with);
+  ASSERT_TRUE(r0.ok) << r0.reason;
+  ASSERT_TRUE(r1.ok) << r1.reason;
+  const double hr = r0.quality.at("gpinit_model_rows_height_m"), hp = r0.quality.at("gpinit_model_pointwise_height_m");
+  // Flat ground, one rigid solution: the other models agree with the solved height to millimetres.
+  ASSERT_GE(hr, 0);
+  ASSERT_GE(hp, 0);
+  EXPECT_LT(hr, 0.005);
+  EXPECT_LT(hp, 0.005);
+  EXPECT_DOUBLE_EQ(r1.quality.at("gpinit_model_rows_height_m"), hr);
+  EXPECT_NEAR(r1.sigma[1], std::hypot(r0.sigma[1], hr, hp), 1e-12);
+  for (int i : {0, 2, 3, 4, 5}) EXPECT_DOUBLE_EQ(r1.sigma[i], r0.sigma[i]) << i;
+  EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
+}
+
+TEST(GpinitInitialExtrinsic, AccumulatedGroundAndRowsFollowingTheRotationKeepAStraightDriveHeight) {
+  const StraightDrive d = straight_drive(4, 0.0);
+  for (int variant = 0; variant < 2; ++variant) {
+    InitialExtrinsicConfig cfg;
+    cfg.accumulated_ground = variant == 0;
+    cfg.ground_rows_follow_rotation = variant == 1;
+    const InitialExtrinsic r = solve_initial_extrinsic(d.keyframes, cfg);
+    ASSERT_TRUE(r.ok) << r.reason;
+    const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
+    EXPECT_LT(std::abs(e.translation.y()), 0.02) << variant;
+    EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5) << variant;
+  }
+}
+
 TEST(GpinitInitialExtrinsic, TurnsMakeTheLeverArmObservable) {
   const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
   std::mt19937 rng(8);

@@ -31,6 +31,10 @@ TEST(GpInitOptions, NoOptionKeepsTheDefaults) {
   EXPECT_EQ(c.rows_correct_scale, d.rows_correct_scale);
   EXPECT_EQ(c.local_matched_weights, d.local_matched_weights);
   EXPECT_EQ(c.sigma_floor_halves, d.sigma_floor_halves);
+  EXPECT_EQ(c.accumulated_ground, d.accumulated_ground);
+  EXPECT_EQ(c.ground_map_window_s, d.ground_map_window_s);
+  EXPECT_EQ(c.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
+  EXPECT_EQ(c.sigma_model_height, d.sigma_model_height);
 }
 
 TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
@@ -48,6 +52,16 @@ TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
   const auto sf = parsed({"--sigma-floor-halves"});
   EXPECT_NE(sf.sigma_floor_halves, d.sigma_floor_halves);
   EXPECT_EQ(sf.local_matched_weights, d.local_matched_weights);
+  const auto ag = parsed({"--accumulated-ground", "--ground-map-window", "1.5"});
+  EXPECT_NE(ag.accumulated_ground, d.accumulated_ground);
+  EXPECT_DOUBLE_EQ(ag.ground_map_window_s, 1.5);
+  EXPECT_EQ(ag.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
+  const auto rf = parsed({"--rows-follow-rotation"});
+  EXPECT_NE(rf.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
+  EXPECT_EQ(rf.accumulated_ground, d.accumulated_ground);
+  const auto sm = parsed({"--sigma-model-height"});
+  EXPECT_NE(sm.sigma_model_height, d.sigma_model_height);
+  EXPECT_EQ(sm.sigma_floor_halves, d.sigma_floor_halves);
 }
 
 }  // namespace

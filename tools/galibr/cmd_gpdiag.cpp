@@ -10,6 +10,7 @@
 //     height above the terrain (placed with the true LiDAR pose).
 // One line per keyframe, then the window summary. A diagnostic; no figure here is a calibration.
 #include "core/geometry/se3.hpp"
+#include "core/gpinit/ground_map.hpp"
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
 #include "core/gpinit/wahba.hpp"
@@ -83,7 +84,7 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
   std::printf("patch split per kept keyframe (cm along the local LiDAR normal; residual = cam + patch + lidar + rot + dt):\n");
   std::printf("%3s %6s %6s %7s %7s %7s %7s %7s %7s %6s\n", "kf", "fwd_m", "resid", "cam", "scale", "lidar", "patch", "rot",
               "dt", "nlid");
-  std::vector<double> acc[8], acc_pp[2];
+  std::vector<double> acc[8], acc_pp[2], acc_leak, acc_nx, acc_ny;
   for (std::size_t k = 0; k < kfs.size(); ++k) {
     const auto& g = kfs[k];
     if (k >= gp.plane_kept.size() || !gp.plane_kept[k] || g.camera_ground.empty()) continue;
@@ -171,6 +172,11 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
     const double dtr = nl.dot(Te.translation() - Tt.translation());
     const double v[8] = {x_true_ext.x(), resid, cam, scale, lidar, patch, rot, dtr};
     for (int i = 0; i < 8; ++i) acc[i].push_back(v[i]);
+    // The lever arm's horizontal error seen through the local normal's tilt (LiDAR frame).
+    const Vec3 dte = Te.translation() - Tt.translation();
+    acc_leak.push_back(nl.x() * dte.x() + nl.y() * dte.y());
+    acc_nx.push_back(nl.x());
+    acc_ny.push_back(nl.y());
     std::printf("%3zu %6.1f %6.2f %7.2f %7.2f %7.2f %7.2f %7.2f %7.2f %6zu\n", k, x_true_ext.x(), 100 * resid, 100 * cam,
                 100 * scale, 100 * lidar, 100 * patch, 100 * rot, 100 * dtr, loc.size());
   }
@@ -178,6 +184,8 @@ void patch_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpin
               "dt %.2f cm\n",
               mean(acc[0]), 100 * mean(acc[1]), 100 * mean(acc[2]), 100 * mean(acc[3]), 100 * mean(acc[4]),
               100 * mean(acc[5]), 100 * mean(acc[6]), 100 * mean(acc[7]));
+  std::printf("tilt leak: mean local normal x %.4f y %.4f, n_xy . (t_est - t_true) %.2f cm\n", mean(acc_nx), mean(acc_ny),
+              100 * mean(acc_leak));
   std::printf("patch pointwise (each camera point against the true terrain plane of the LiDAR points within r of it): "
               "r 1.0 m %.2f cm, r 0.5 m %.2f cm\n", 100 * mean(acc_pp[0]), 100 * mean(acc_pp[1]));
 }
@@ -354,7 +362,14 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   std::printf("kept planes: mean dc_err %.2f cm, dl_err %.2f cm, hit above terrain %.2f cm, depth err %.2f %%, "
               "est. point above terrain %.2f cm, LiDAR ground above terrain %.2f cm\n",
               mean(all_dc), mean(all_dl), mean(all_hit), mean(all_derr), mean(all_estz), mean(all_lgz));
-  patch_split(*sc, kfs, gp, res);
+  // The patch split against the LiDAR ground the solve used (--accumulated-ground: the window's).
+  std::vector<galibr::gpinit::GpKeyframe> kfs_ground = kfs;
+  if (cfg.initial_extrinsic.accumulated_ground) {
+    galibr::gpinit::GroundMapConfig gm;
+    gm.window_s = cfg.initial_extrinsic.ground_map_window_s;
+    galibr::gpinit::accumulate_ground(kfs_ground, gm);
+  }
+  patch_split(*sc, kfs_ground, gp, res);
   motion_split(*sc, kfs, gp, 0.0, true);
   for (const double c : {0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0}) motion_split(*sc, kfs, gp, c, false);
   if (res.has_init) {

@@ -9,6 +9,10 @@ void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
   if (hold_scale) cfg.rows_correct_scale = false;
   if (matched_weights) cfg.local_matched_weights = true;
   if (sigma_floor_halves) cfg.sigma_floor_halves = true;
+  if (accumulated_ground) cfg.accumulated_ground = true;
+  if (rows_follow_rotation) cfg.ground_rows_follow_rotation = true;
+  if (sigma_model_height) cfg.sigma_model_height = true;
+  if (ground_map_window >= 0) cfg.ground_map_window_s = ground_map_window;
 }
 
 void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
@@ -25,6 +29,14 @@ void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
                "A/B: GP-init's local LiDAR plane weighted so that every camera ground point counts once");
   app.add_flag("--sigma-floor-halves", o.sigma_floor_halves,
                "GP-init: add half the first/second-half difference in quadrature to the height and camera-x rotation sigmas");
+  app.add_flag("--rows-follow-rotation", o.rows_follow_rotation,
+               "A/B: GP-init's joint solve relinearises its ground rows at its own rotation (rows do not drive it)");
+  app.add_option("--ground-map-window", o.ground_map_window,
+                 "GP-init --accumulated-ground: keyframes within +- this many seconds contribute (< 0 = default)");
+  app.add_flag("--sigma-model-height", o.sigma_model_height,
+               "GP-init: add the height differences of two other ground models in quadrature to the height sigma");
+  app.add_flag("--accumulated-ground", o.accumulated_ground,
+               "A/B: GP-init's LiDAR ground = the keyframe window's ground in the odometry world (closest-range point per cell)");
 }
 
 }  // namespace galibr::tools
