@@ -140,8 +140,12 @@ struct InitialExtrinsicConfig {
   // Add the height differences of two other ground models (quality gpinit_model_rows_height_m:
   // the ground rows at the reported rotation; gpinit_model_pointwise_height_m: each camera point
   // against the LiDAR plane at that point; both written either way) in quadrature to the height
-  // sigma (camera y).
-  bool sigma_model_height = false;
+  // sigma (camera y). The estimate is unchanged. Thirteenth session, `galibr calibrate --stage
+  // gp-init` over 54 sims (18 own, 36 of the lead's unseen 100-scan runs): |err_y| / sigma_y > 3 in
+  // 4 -> 0 runs, > 2 in 8 -> 4, median 0.44 -> 0.40 (sim car_rural 6: sigma 3.5 -> 12.3 cm for a
+  // 7.1 cm error); sigma_y > 5 cm 5 -> 12 runs; with --stage refine all 55 runs and KITTI end
+  // identical; KITTI sigma_y 3.04 -> 3.43 cm (README "Camera GP-init").
+  bool sigma_model_height = true;
 };
 
 struct InitialExtrinsic {

@@ -188,7 +188,9 @@ TEST(GpinitInitialExtrinsic, SigmaModelHeightAddsTheOtherGroundModelsOnlyToHeigh
     for (const Vec3& shift : {Vec3(0.35, 0, 0), Vec3(0, 0.35, 0), Vec3(0.35, 0.35, 0)})
       for (const Vec3& q : base) g.lidar_ground.push_back(q + R_l_w * shift);
   }
-  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs);
+  InitialExtrinsicConfig without;
+  without.sigma_model_height = false;
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, without);
   InitialExtrinsicConfig with;
   with.sigma_model_height = true;
   const InitialExtrinsic r1 = solve_initial_extrinsic(kfs, with);

@@ -59,7 +59,7 @@ TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
   const auto rf = parsed({"--rows-follow-rotation"});
   EXPECT_NE(rf.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
   EXPECT_EQ(rf.accumulated_ground, d.accumulated_ground);
-  const auto sm = parsed({"--sigma-model-height"});
+  const auto sm = parsed({"--no-sigma-model-height"});
   EXPECT_NE(sm.sigma_model_height, d.sigma_model_height);
   EXPECT_EQ(sm.sigma_floor_halves, d.sigma_floor_halves);
 }

@@ -11,7 +11,7 @@ void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
   if (sigma_floor_halves) cfg.sigma_floor_halves = true;
   if (accumulated_ground) cfg.accumulated_ground = true;
   if (rows_follow_rotation) cfg.ground_rows_follow_rotation = true;
-  if (sigma_model_height) cfg.sigma_model_height = true;
+  if (no_sigma_model_height) cfg.sigma_model_height = false;
   if (ground_map_window >= 0) cfg.ground_map_window_s = ground_map_window;
 }
 
@@ -33,8 +33,8 @@ void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
                "A/B: GP-init's joint solve relinearises its ground rows at its own rotation (rows do not drive it)");
   app.add_option("--ground-map-window", o.ground_map_window,
                  "GP-init --accumulated-ground: keyframes within +- this many seconds contribute (< 0 = default)");
-  app.add_flag("--sigma-model-height", o.sigma_model_height,
-               "GP-init: add the height differences of two other ground models in quadrature to the height sigma");
+  app.add_flag("--no-sigma-model-height", o.no_sigma_model_height,
+               "A/B: GP-init's height sigma without the other ground models' height differences (formal only)");
   app.add_flag("--accumulated-ground", o.accumulated_ground,
                "A/B: GP-init's LiDAR ground = the keyframe window's ground in the odometry world (closest-range point per cell)");
 }

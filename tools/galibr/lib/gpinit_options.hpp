@@ -16,13 +16,14 @@ struct GpInitOptions {
   bool sigma_floor_halves = false;
   bool accumulated_ground = false;
   bool rows_follow_rotation = false;
-  bool sigma_model_height = false;
+  bool no_sigma_model_height = false;
   double ground_map_window = -1;  // < 0: the config's default
   void apply(gpinit::InitialExtrinsicConfig& cfg) const;
 };
 
 // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale, --matched-weights,
-// --sigma-floor-halves, --accumulated-ground.
+// --sigma-floor-halves, --accumulated-ground, --ground-map-window,
+// --rows-follow-rotation, --no-sigma-model-height.
 void add_gpinit_options(CLI::App& app, GpInitOptions& o);
 
 }  // namespace galibr::tools
