@@ -418,10 +418,13 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
           jg.b = r.b;
           jg.sigma_m = sig_g;
           if (cfg.joint_ground_rotation) {
+            // The row as the mean camera point sees it, with the plane offset that reproduces the
+            // row at the rotation it was built at (the union row's own plane; for a pointwise row
+            // the mean of the per-point planes, exact to first order in the rotation change).
             jg.from_points = true;
-            jg.n_l = r.n_l;
-            jg.d_l = r.d_l;
+            jg.n_l = r.a.head<3>();
             jg.m_c = r.m_c;
+            jg.d_l = -r.b - scale * jg.n_l.dot(R.transpose() * r.m_c);
           }
           ji.ground.push_back(jg);
         }
