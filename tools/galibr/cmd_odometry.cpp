@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 namespace galibr::tools {
 namespace {
@@ -30,6 +31,7 @@ struct OdometryArgs {
   double reassociate_shift = lidar::OdometryConfig{}.reassociate_shift;
   int max_associations = lidar::OdometryConfig{}.max_associations;
   PlaneSupportOptions plane_support;
+  std::vector<double> segment_lengths{2.0, 4.0, 8.0};
   double rate = 10.0;
   bool quiet = false;
   bool no_deskew = false;
@@ -90,6 +92,17 @@ int run_odometry(const OdometryArgs& a) {
                 "segment error %.3f %%\n",
                 what, f.path_length_m, f.endpoint_error_m, f.endpoint_error_percent, f.rotation_error_deg,
                 f.rotation_deg_per_m, f.rpe_percent);
+    // KITTI-style segment errors (lidar_eval.hpp): judge drift apart from the gait phase of the last scan.
+    const std::vector<SegmentErrors> segs = segment_errors(poses, ref, a.segment_lengths);
+    std::printf("%s, segments (KITTI-style, every start scan):", what);
+    for (std::size_t l = 0; l < segs.size(); ++l) {
+      const SegmentErrors& s = segs[l];
+      if (l + 1 < segs.size())
+        std::printf(" %g m: %d, %.3f %%, %.5f deg/m;", s.length_m, s.count, s.translation_percent,
+                    s.rotation_deg_per_m);
+      else
+        std::printf(" all: %d, %.3f %%, %.5f deg/m\n", s.count, s.translation_percent, s.rotation_deg_per_m);
+    }
   };
   if (!a.truth.empty()) {
     const drivers::Truth t = drivers::load_truth(a.truth);
@@ -113,6 +126,12 @@ static const bool registered = register_command({
       app.add_option("-o,--output", a->output, "poses file (KITTI format)");
       app.add_option("--truth", a->truth, "truth.yaml (simulator) to print the drift against");
       app.add_option("--reference", a->reference, "reference poses (KITTI format) to print the drift against");
+      app.add_option("--segments", a->segment_lengths,
+                     "segment lengths in m, comma-separated (default 2,4,8), for the KITTI-style relative error "
+                     "printed with --truth / --reference")
+          ->expected(1)
+          ->delimiter(',')
+          ->check(CLI::PositiveNumber);
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
       app.add_option("--source-voxel-factor", a->source_voxel_factor,

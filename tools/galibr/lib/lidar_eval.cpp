@@ -47,4 +47,43 @@ DriftFigures drift_figures(const std::vector<Isometry3>& est, const std::vector<
   return f;
 }
 
+std::vector<SegmentErrors> segment_errors(const std::vector<Isometry3>& est, const std::vector<Isometry3>& ref,
+                                          const std::vector<double>& lengths_m) {
+  std::vector<SegmentErrors> out(lengths_m.size() + 1);
+  const std::size_t n = std::min(est.size(), ref.size());
+  std::vector<double> cum(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k)
+    cum[k] = cum[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  SegmentErrors& all = out.back();
+  for (std::size_t l = 0; l < lengths_m.size(); ++l) {
+    SegmentErrors& s = out[l];
+    s.length_m = lengths_m[l];
+    if (!(s.length_m > 0)) continue;
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      j = std::max(j, i);
+      while (j < n && cum[j] - cum[i] < s.length_m) ++j;
+      if (j >= n) break;
+      const Isometry3 e = (ref[i].inverse() * ref[j]).inverse() * (est[i].inverse() * est[j]);
+      const double t = 100.0 * e.translation().norm() / s.length_m;
+      const double r = geometry::rad2deg(Eigen::AngleAxisd(e.linear()).angle()) / s.length_m;
+      s.translation_percent += t;
+      s.rotation_deg_per_m += r;
+      ++s.count;
+      all.translation_percent += t;
+      all.rotation_deg_per_m += r;
+      ++all.count;
+    }
+    if (s.count > 0) {
+      s.translation_percent /= s.count;
+      s.rotation_deg_per_m /= s.count;
+    }
+  }
+  if (all.count > 0) {
+    all.translation_percent /= all.count;
+    all.rotation_deg_per_m /= all.count;
+  }
+  return out;
+}
+
 }  // namespace galibr::tools
