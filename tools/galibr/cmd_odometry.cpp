@@ -129,7 +129,7 @@ static const bool registered = register_command({
       app.add_option("--segments", a->segment_lengths,
                      "segment lengths in m, comma-separated (default 2,4,8), for the KITTI-style relative error "
                      "printed with --truth / --reference")
-          ->expected(1)
+          ->allow_extra_args(false)
           ->delimiter(',')
           ->check(CLI::PositiveNumber);
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
