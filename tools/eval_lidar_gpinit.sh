@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # LiDAR GP-init figures: KITTI (height above the road, endpoint vs KISS-ICP) and the simulator
 # (odometry drift, height / roll / pitch vs ground_truth on holding windows) for every preset and seed.
+# Drift is printed two ways: the endpoint over the whole run ("vs truth: ... % of the path, ... deg/m")
+# and KITTI-style over every segment of 2, 4, 8 m ("vs truth, segments ...": count, mean translation
+# error in % of the length, mean rotation error in deg/m per length, then all lengths together).
 # Usage: tools/eval_lidar_gpinit.sh [SEEDS (default 5)] [FRAMES (default 200)]
 #   BUILD_DIR (default build) must hold bin/galibr; OUT (default /tmp/galibr_eval_lidar) gets the data;
 #   PRESETS (default: all five) limits the presets.
