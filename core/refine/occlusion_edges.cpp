@@ -49,16 +49,14 @@ void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vecto
   const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
   const float zmin = static_cast<float>(config_.min_depth_m), zmax = static_cast<float>(config_.max_depth_m);
   const float W = static_cast<float>(K.width), H = static_cast<float>(K.height);
-  proj_.resize(pts.size());
+  visible_.clear();
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3f q = R * pts[i] + t;
-    Eigen::Vector3f& o = proj_[i];
-    o.z() = 0;
-    if (!(q.z() >= zmin && q.z() <= zmax)) continue;
+    if (!(q.z() >= zmin && q.z() <= zmax && q.z() > 0)) continue;
     const float iz = 1.0f / q.z();
     const float u = fx * q.x() * iz + cx, v = fy * q.y() * iz + cy;
     if (!(u >= 0 && v >= 0 && u < W && v < H)) continue;
-    o = Eigen::Vector3f(u, v, q.z());
+    visible_.push_back({u, v, q.z(), static_cast<int>(i)});
   }
 }
 
@@ -68,9 +66,8 @@ int OcclusionEdgeExtractor::choose_cell_from_projection(const CameraIntrinsics& 
     const int w = (K.width + C - 1) / C, h = (K.height + C - 1) / C;
     occupancy_.assign(static_cast<std::size_t>(w) * h, 0);
     long cells = 0;
-    for (const auto& o : proj_) {
-      if (o.z() <= 0) continue;
-      unsigned char& m = occupancy_[static_cast<std::size_t>(static_cast<int>(o.y()) / C) * w + static_cast<int>(o.x()) / C];
+    for (const Visible& o : visible_) {
+      unsigned char& m = occupancy_[static_cast<std::size_t>(static_cast<int>(o.v) / C) * w + static_cast<int>(o.u) / C];
       if (!m) { m = 1; ++cells; }
     }
     return static_cast<double>(cells) * C * C;
@@ -112,8 +109,6 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   index_.assign(n, -1);
   edge_.assign(n, 0);
   normal_.assign(n, Eigen::Vector2f::Zero());
-  near_top_.assign(n, 0);
-  near_bottom_.assign(n, 0);
 
   // Elevation range of the cloud (LiDAR frame): the sensor's own vertical field of view.
   // Compared as tan(elevation) = z / horizontal range (monotonic; no atan per point).
@@ -137,13 +132,14 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
       index_[k] = idx;
     }
   };
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f& o = proj_[i];
-    if (o.z() <= 0) continue;
-    const std::size_t k = static_cast<std::size_t>(static_cast<int>(o.y()) / cell) * gw_ + static_cast<int>(o.x()) / cell;
-    if (o.z() < depth_[k]) {
-      depth_[k] = o.z();
-      index_[k] = static_cast<int>(i);
+  visible_cell_.resize(visible_.size());
+  for (std::size_t j = 0; j < visible_.size(); ++j) {
+    const Visible& o = visible_[j];
+    const std::size_t k = static_cast<std::size_t>(static_cast<int>(o.v) / cell) * gw_ + static_cast<int>(o.u) / cell;
+    visible_cell_[j] = k;
+    if (o.z < depth_[k]) {
+      depth_[k] = o.z;
+      index_[k] = o.index;
     }
   }
   if (background != nullptr)
@@ -207,19 +203,18 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   score_.assign(n, -std::numeric_limits<float>::infinity());
   score2_.assign(n, -std::numeric_limits<float>::infinity());
   const float distinct = static_cast<float>(c.gap_distinct_px);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f& o = proj_[i];
-    if (o.z() <= 0) continue;
-    const float u = o.x(), v = o.y();
-    const std::size_t k = static_cast<std::size_t>(static_cast<int>(v) / cell) * gw_ + static_cast<int>(u) / cell;
+  for (std::size_t j = 0; j < visible_.size(); ++j) {
+    const Visible& o = visible_[j];
+    const float u = o.u, v = o.v;
+    const std::size_t k = visible_cell_[j];
     if (!edge_[k]) continue;
     const float d = depth_[k];
-    if (o.z() > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
+    if (o.z > d + 0.5f * (d * ratio + jmin)) continue;  // a background point in the same cell
     const float sc = normal_[k].x() * u + normal_[k].y() * v;
     if (sc > score_[k]) {
       if (sc > score_[k] + distinct) score2_[k] = score_[k];
       score_[k] = sc;
-      index_[k] = static_cast<int>(i);
+      index_[k] = o.index;
     } else if (sc < score_[k] - distinct && sc > score2_[k]) {
       score2_[k] = sc;
     }
@@ -234,10 +229,10 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     phase_n_.assign(n, 0);
     const float step = static_cast<float>(c.ring_step_rad), sep = step / 8;
     auto elevation = [](const Eigen::Vector3f& p) { return std::atan2(p.z(), std::sqrt(p.x() * p.x() + p.y() * p.y())); };
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const Eigen::Vector3f& o = proj_[i];
-      if (o.z() <= 0) continue;
-      const int gx = static_cast<int>(o.x()) / cell, gy = static_cast<int>(o.y()) / cell;
+    for (std::size_t j = 0; j < visible_.size(); ++j) {
+      const Visible& o = visible_[j];
+      const std::size_t i = static_cast<std::size_t>(o.index);
+      const int gx = static_cast<int>(o.u) / cell, gy = static_cast<int>(o.v) / cell;
       for (int dy = -1; dy <= 1; ++dy) {  // edge cell at gy + dy: this point is in it (0) or below / above it
         const int ey = gy + dy;
         if (ey < 0 || ey >= gh_) continue;
@@ -245,7 +240,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
         if (!edge_[e] || std::abs(normal_[e].y()) <= 0.7071f) continue;
         if (dy != 0 && (normal_[e].y() < 0) != (dy < 0)) continue;  // only the cell inward of the edge
         const float d = depth_[e];
-        if (std::abs(o.z() - d) > 0.5f * (d * ratio + jmin)) continue;
+        if (std::abs(o.z - d) > 0.5f * (d * ratio + jmin)) continue;
         const float el_out = elevation(pts[static_cast<std::size_t>(index_[e])]);
         const float del = (normal_[e].y() < 0 ? 1.0f : -1.0f) * (el_out - elevation(pts[i]));  // >= 0 inward
         if (del < -sep || del > step - sep) continue;

@@ -117,10 +117,17 @@ class OcclusionEdgeExtractor {
 
  private:
   OcclusionEdgeConfig config_;
-  // Projects every point once: pixel (u, v) and depth z; z = 0 marks points outside depth range/image.
+  // Projects every point once and keeps those inside depth range and image (visible_).
   void project(const CameraIntrinsics& K, const std::vector<Eigen::Vector3f>& pts, const Isometry3& T);
   int choose_cell_from_projection(const CameraIntrinsics& K);
-  std::vector<Eigen::Vector3f> proj_;  // per point: u, v, z (camera frame) of the last project()
+  // The points of the last project() inside depth range and image, in point order: pixel (u, v),
+  // depth z (camera frame) and the point's index; the depth-image cell of each (set by extract()).
+  struct Visible {
+    float u, v, z;
+    int index;
+  };
+  std::vector<Visible> visible_;
+  std::vector<std::size_t> visible_cell_;
   int gw_ = 0, gh_ = 0, cell_ = 1;
   std::vector<unsigned char> occupancy_;
   std::vector<double> area_memo_;  // choose_cell_from_projection: area per cell size
@@ -129,7 +136,6 @@ class OcclusionEdgeExtractor {
   std::vector<float> score2_;     // the next distinct score in the cell (sampling-gap shift)
   std::vector<int> index_;        // point index of the nearest point per cell, -1 when empty
   std::vector<unsigned char> edge_;
-  std::vector<unsigned char> near_top_, near_bottom_;
   std::vector<Eigen::Vector2f> normal_;
   std::vector<float> phase_el_;               // ring_phase_count: distinct elevations per cell (kMaxPhases)
   std::vector<unsigned char> phase_n_;        // how many of them
