@@ -176,6 +176,9 @@ struct Problem {
   const std::vector<RefineKeyframe>* keyframes = nullptr;
   const std::vector<int>* cell_px = nullptr;  // per keyframe: depth-image cell size (chosen once)
   const std::vector<ElevationTanRange>* elevation = nullptr;  // per keyframe: its cloud's elevation range
+  // Scratch shared by every extraction of every solve (buffers kept between levels, not re-allocated).
+  OcclusionEdgeExtractor* extractor = nullptr;
+  std::vector<OcclusionEdgePoint>* edges = nullptr;
   std::vector<int> kf_ids;  // which keyframes take part
   bool estimate_dt = false;  // the time offset is a parameter (else held at 0)
   double prior_lambda = 0;   // LM weight of the time-offset prior (px^2 / s^2)
@@ -233,8 +236,8 @@ struct LevelState {
 
 void extract_samples(const Problem& P, const Isometry3& T, double dt, LevelState& st) {
   const RefineConfig& c = *P.config;
-  OcclusionEdgeExtractor ex(c.occlusion);
-  std::vector<OcclusionEdgePoint> edges;
+  OcclusionEdgeExtractor& ex = *P.extractor;
+  std::vector<OcclusionEdgePoint>& edges = *P.edges;
   st.samples.assign(P.kf_ids.size(), {});
   st.edge_points = 0;
   for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
@@ -694,12 +697,14 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
                      (config.time_offset_sigma_s * config.time_offset_sigma_s);
   // Depth-image cell size per keyframe, once: it follows the LiDAR's sample spacing in the image,
   // which a GP-init-sized change of extrinsic hardly changes (choosing it costs ~20 projections).
+  OcclusionEdgeExtractor extractor(config.occlusion);
+  std::vector<OcclusionEdgePoint> edges;
+  P.extractor = &extractor;
+  P.edges = &edges;
   std::vector<int> cells(keyframes.size(), config.occlusion.cell_px);
-  if (config.occlusion.cell_px <= 0) {
-    OcclusionEdgeExtractor ex(config.occlusion);
+  if (config.occlusion.cell_px <= 0)
     for (std::size_t i = 0; i < keyframes.size(); ++i)
-      cells[i] = ex.choose_cell_size(K, keyframes[i].points, T_init);
-  }
+      cells[i] = extractor.choose_cell_size(K, keyframes[i].points, T_init);
   P.cell_px = &cells;
   // The clouds' elevation ranges, once (every level of every solve extracts each keyframe again).
   std::vector<ElevationTanRange> elevation(keyframes.size());
