@@ -147,15 +147,21 @@ int associate(KeyframeLines& L, const Eigen::Vector2d& p, const Eigen::Vector2d&
               double cos_angle, double end_margin) {
   const int r = static_cast<int>(std::ceil(radius / L.cell));
   const int cx = static_cast<int>(std::floor(p.x() / L.cell)), cy = static_cast<int>(std::floor(p.y() / L.cell));
-  ++L.stamp;
+  // Locals: the visit stamps are ints like L's fields, so the compiler reloads the fields through
+  // every store unless they are held here.
+  const int stamp = ++L.stamp;
+  int* const visit = L.visit.data();
+  const Seg* const segs = L.segs.data();
+  const std::vector<int>* const grid = L.grid.data();
+  const int gw = L.gw;
   int best = -1;
   double best_d = radius;
   for (int y = std::max(0, cy - r); y <= std::min(L.gh - 1, cy + r); ++y)
-    for (int x = std::max(0, cx - r); x <= std::min(L.gw - 1, cx + r); ++x)
-      for (int s : L.grid[static_cast<std::size_t>(y) * L.gw + x]) {
-        if (L.visit[static_cast<std::size_t>(s)] == L.stamp) continue;
-        L.visit[static_cast<std::size_t>(s)] = L.stamp;
-        const Seg& g = L.segs[static_cast<std::size_t>(s)];
+    for (int x = std::max(0, cx - r); x <= std::min(gw - 1, cx + r); ++x)
+      for (int s : grid[static_cast<std::size_t>(y) * gw + x]) {
+        if (visit[s] == stamp) continue;
+        visit[s] = stamp;
+        const Seg& g = segs[s];
         if (std::abs(t.dot(g.d)) < cos_angle) continue;
         const Eigen::Vector2d v = p - g.a;
         const double along = v.dot(g.d);
