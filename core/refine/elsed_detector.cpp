@@ -442,6 +442,15 @@ bool ElsedDetector::validate_segment(const LineSegment& s, float* salience) cons
 
 void elsed_gray(const cv::Mat& bgr, cv::Mat& gray) {
   const int cn = bgr.channels();
+  if (cn == 3) {  // the usual case, with the stride a constant (the loop vectorises)
+    for (int y = 0; y < bgr.rows; ++y) {
+      const std::uint8_t* s = bgr.ptr<std::uint8_t>(y);
+      std::uint8_t* d = gray.ptr<std::uint8_t>(y);
+      for (int x = 0; x < bgr.cols; ++x)
+        d[x] = static_cast<std::uint8_t>((29 * s[3 * x] + 150 * s[3 * x + 1] + 77 * s[3 * x + 2] + 128) >> 8);
+    }
+    return;
+  }
   for (int y = 0; y < bgr.rows; ++y) {
     const std::uint8_t* s = bgr.ptr<std::uint8_t>(y);
     std::uint8_t* d = gray.ptr<std::uint8_t>(y);

@@ -86,22 +86,25 @@ bool compute_gradient(const GradientConfig& config, const cv::Mat& gray, Gradien
     std::int16_t* gy = out.dy.ptr<std::int16_t>(y);
     std::int16_t* g = out.magnitude.ptr<std::int16_t>(y);
     std::uint8_t* dir = out.direction.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
-      const int xl = x > 0 ? x - 1 : 0, xr = x + 1 < w ? x + 1 : w - 1;
+    // One pixel: Sobel with the columns xl, x, xr (clamped at the borders by the caller).
+    auto pixel = [&](int x, int xl, int xr) {
       const int vx = (a[xr] - a[xl]) + 2 * (b[xr] - b[xl]) + (c[xr] - c[xl]);
       const int vy = (c[xl] - a[xl]) + 2 * (c[x] - a[x]) + (c[xr] - a[xr]);
       gx[x] = static_cast<std::int16_t>(vx);
       gy[x] = static_cast<std::int16_t>(vy);
       const int ax = std::abs(vx), ay = std::abs(vy);
       const int m = ax + ay;
-      if (m >= th) {
-        g[x] = static_cast<std::int16_t>(m);
-        dir[x] = ax >= ay ? kEdgeVertical : kEdgeHorizontal;
-      } else {
-        g[x] = 0;
-        dir[x] = 0;
-      }
+      const bool strong = m >= th;
+      g[x] = static_cast<std::int16_t>(strong ? m : 0);
+      dir[x] = strong ? (ax >= ay ? kEdgeVertical : kEdgeHorizontal) : std::uint8_t{0};
+    };
+    if (w < 2) {
+      for (int x = 0; x < w; ++x) pixel(x, 0, w - 1);
+      continue;
     }
+    pixel(0, 0, 1);
+    for (int x = 1; x < w - 1; ++x) pixel(x, x - 1, x + 1);  // interior: no clamping (vectorises)
+    pixel(w - 1, w - 2, w - 1);
   }
   return true;
 }
