@@ -11,6 +11,16 @@ constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, 
 constexpr float kEmpty = std::numeric_limits<float>::infinity();
 constexpr int kMaxPhases = 8;
 
+// R * p + t for the per-point loops, inlined (Eigen's out-of-line call cost more than the
+// arithmetic). The same operations in the same order as Eigen's fixed-size product, each row
+// a0 + (a1 + a2) then + t, so the result is bit-identical.
+inline Eigen::Vector3f transform_point(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  const float x = p.x(), y = p.y(), z = p.z();
+  return Eigen::Vector3f(R(0, 0) * x + (R(0, 1) * y + R(0, 2) * z) + t.x(),
+                         R(1, 0) * x + (R(1, 1) * y + R(1, 2) * z) + t.y(),
+                         R(2, 0) * x + (R(2, 1) * y + R(2, 2) * z) + t.z());
+}
+
 // One scan-line step of elevation at LiDAR point p, seen in the image along the normal n (px): p
 // rotated by `step` about the LiDAR origin in its vertical plane, towards the normal's side.
 float ring_step_px(const Eigen::Vector3f& p, const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx, float fy,
@@ -51,7 +61,7 @@ void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vecto
   const float W = static_cast<float>(K.width), H = static_cast<float>(K.height);
   visible_.clear();
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f q = R * pts[i] + t;
+    const Eigen::Vector3f q = transform_point(R, t, pts[i]);
     if (!(q.z() >= zmin && q.z() <= zmax && q.z() > 0)) continue;
     const float iz = 1.0f / q.z();
     const float u = fx * q.x() * iz + cx, v = fy * q.y() * iz + cy;
@@ -60,14 +70,23 @@ void OcclusionEdgeExtractor::project(const CameraIntrinsics& K, const std::vecto
   }
 }
 
+void OcclusionEdgeExtractor::set_cell_tables(const CameraIntrinsics& K, int cell) {
+  col_cell_.resize(static_cast<std::size_t>(K.width));
+  row_cell_.resize(static_cast<std::size_t>(K.height));
+  for (int x = 0; x < K.width; ++x) col_cell_[static_cast<std::size_t>(x)] = x / cell;
+  for (int y = 0; y < K.height; ++y) row_cell_[static_cast<std::size_t>(y)] = y / cell;
+}
+
 int OcclusionEdgeExtractor::choose_cell_from_projection(const CameraIntrinsics& K) {
   const OcclusionEdgeConfig& c = config_;
   auto area = [&](int C) {
     const int w = (K.width + C - 1) / C, h = (K.height + C - 1) / C;
     occupancy_.assign(static_cast<std::size_t>(w) * h, 0);
+    set_cell_tables(K, C);
     long cells = 0;
     for (const Visible& o : visible_) {
-      unsigned char& m = occupancy_[static_cast<std::size_t>(static_cast<int>(o.v) / C) * w + static_cast<int>(o.u) / C];
+      unsigned char& m = occupancy_[static_cast<std::size_t>(row_cell_[static_cast<std::size_t>(o.v)]) * w +
+                                    col_cell_[static_cast<std::size_t>(o.u)]];
       if (!m) { m = 1; ++cells; }
     }
     return static_cast<double>(cells) * C * C;
@@ -102,6 +121,9 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   project(K, pts, T);
   cell_ = cell_px > 0 ? cell_px : c.cell_px > 0 ? c.cell_px : choose_cell_from_projection(K);
   const int cell = cell_;
+  set_cell_tables(K, cell);
+  const int* const col_cell = col_cell_.data();
+  const int* const row_cell = row_cell_.data();
   gw_ = (K.width + cell - 1) / cell;
   gh_ = (K.height + cell - 1) / cell;
   const std::size_t n = static_cast<std::size_t>(gw_) * gh_;
@@ -122,11 +144,11 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   const float margin = static_cast<float>(c.fov_margin_rad);
   const float tan_top = std::tan(std::atan(tan_max) - margin), tan_bottom = std::tan(std::atan(tan_min) + margin);
   auto splat = [&](const Eigen::Vector3f& p, int idx) {
-    const Eigen::Vector3f q = R * p + t;
+    const Eigen::Vector3f q = transform_point(R, t, p);
     if (!(q.z() >= zmin && q.z() <= zmax)) return;
     const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
     if (!(u >= 0 && v >= 0 && u < K.width && v < K.height)) return;
-    const std::size_t k = static_cast<std::size_t>(static_cast<int>(v) / cell) * gw_ + static_cast<int>(u) / cell;
+    const std::size_t k = static_cast<std::size_t>(row_cell[static_cast<int>(v)]) * gw_ + col_cell[static_cast<int>(u)];
     if (q.z() < depth_[k]) {
       depth_[k] = q.z();
       index_[k] = idx;
@@ -135,7 +157,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
   visible_cell_.resize(visible_.size());
   for (std::size_t j = 0; j < visible_.size(); ++j) {
     const Visible& o = visible_[j];
-    const std::size_t k = static_cast<std::size_t>(static_cast<int>(o.v) / cell) * gw_ + static_cast<int>(o.u) / cell;
+    const std::size_t k = static_cast<std::size_t>(row_cell[static_cast<int>(o.v)]) * gw_ + col_cell[static_cast<int>(o.u)];
     visible_cell_[j] = k;
     if (o.z < depth_[k]) {
       depth_[k] = o.z;
@@ -232,7 +254,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     for (std::size_t j = 0; j < visible_.size(); ++j) {
       const Visible& o = visible_[j];
       const std::size_t i = static_cast<std::size_t>(o.index);
-      const int gx = static_cast<int>(o.u) / cell, gy = static_cast<int>(o.v) / cell;
+      const int gx = col_cell[static_cast<int>(o.u)], gy = row_cell[static_cast<int>(o.v)];
       for (int dy = -1; dy <= 1; ++dy) {  // edge cell at gy + dy: this point is in it (0) or below / above it
         const int ey = gy + dy;
         if (ey < 0 || ey >= gh_) continue;

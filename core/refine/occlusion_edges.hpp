@@ -128,6 +128,9 @@ class OcclusionEdgeExtractor {
   };
   std::vector<Visible> visible_;
   std::vector<std::size_t> visible_cell_;
+  // Cell column / row of each pixel column / row (x / cell, y / cell: a look-up, no division per point).
+  std::vector<int> col_cell_, row_cell_;
+  void set_cell_tables(const CameraIntrinsics& K, int cell);
   int gw_ = 0, gh_ = 0, cell_ = 1;
   std::vector<unsigned char> occupancy_;
   std::vector<double> area_memo_;  // choose_cell_from_projection: area per cell size
