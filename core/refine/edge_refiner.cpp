@@ -147,15 +147,21 @@ int associate(KeyframeLines& L, const Eigen::Vector2d& p, const Eigen::Vector2d&
               double cos_angle, double end_margin) {
   const int r = static_cast<int>(std::ceil(radius / L.cell));
   const int cx = static_cast<int>(std::floor(p.x() / L.cell)), cy = static_cast<int>(std::floor(p.y() / L.cell));
-  ++L.stamp;
+  // Locals: the visit stamps are ints like L's fields, so the compiler reloads the fields through
+  // every store unless they are held here.
+  const int stamp = ++L.stamp;
+  int* const visit = L.visit.data();
+  const Seg* const segs = L.segs.data();
+  const std::vector<int>* const grid = L.grid.data();
+  const int gw = L.gw;
   int best = -1;
   double best_d = radius;
   for (int y = std::max(0, cy - r); y <= std::min(L.gh - 1, cy + r); ++y)
-    for (int x = std::max(0, cx - r); x <= std::min(L.gw - 1, cx + r); ++x)
-      for (int s : L.grid[static_cast<std::size_t>(y) * L.gw + x]) {
-        if (L.visit[static_cast<std::size_t>(s)] == L.stamp) continue;
-        L.visit[static_cast<std::size_t>(s)] = L.stamp;
-        const Seg& g = L.segs[static_cast<std::size_t>(s)];
+    for (int x = std::max(0, cx - r); x <= std::min(gw - 1, cx + r); ++x)
+      for (int s : grid[static_cast<std::size_t>(y) * gw + x]) {
+        if (visit[s] == stamp) continue;
+        visit[s] = stamp;
+        const Seg& g = segs[s];
         if (std::abs(t.dot(g.d)) < cos_angle) continue;
         const Eigen::Vector2d v = p - g.a;
         const double along = v.dot(g.d);
@@ -176,6 +182,9 @@ struct Problem {
   const std::vector<RefineKeyframe>* keyframes = nullptr;
   const std::vector<int>* cell_px = nullptr;  // per keyframe: depth-image cell size (chosen once)
   const std::vector<ElevationTanRange>* elevation = nullptr;  // per keyframe: its cloud's elevation range
+  // Scratch shared by every extraction of every solve (buffers kept between levels, not re-allocated).
+  OcclusionEdgeExtractor* extractor = nullptr;
+  std::vector<OcclusionEdgePoint>* edges = nullptr;
   std::vector<int> kf_ids;  // which keyframes take part
   bool estimate_dt = false;  // the time offset is a parameter (else held at 0)
   double prior_lambda = 0;   // LM weight of the time-offset prior (px^2 / s^2)
@@ -233,8 +242,8 @@ struct LevelState {
 
 void extract_samples(const Problem& P, const Isometry3& T, double dt, LevelState& st) {
   const RefineConfig& c = *P.config;
-  OcclusionEdgeExtractor ex(c.occlusion);
-  std::vector<OcclusionEdgePoint> edges;
+  OcclusionEdgeExtractor& ex = *P.extractor;
+  std::vector<OcclusionEdgePoint>& edges = *P.edges;
   st.samples.assign(P.kf_ids.size(), {});
   st.edge_points = 0;
   for (std::size_t i = 0; i < P.kf_ids.size(); ++i) {
@@ -694,12 +703,14 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
                      (config.time_offset_sigma_s * config.time_offset_sigma_s);
   // Depth-image cell size per keyframe, once: it follows the LiDAR's sample spacing in the image,
   // which a GP-init-sized change of extrinsic hardly changes (choosing it costs ~20 projections).
+  OcclusionEdgeExtractor extractor(config.occlusion);
+  std::vector<OcclusionEdgePoint> edges;
+  P.extractor = &extractor;
+  P.edges = &edges;
   std::vector<int> cells(keyframes.size(), config.occlusion.cell_px);
-  if (config.occlusion.cell_px <= 0) {
-    OcclusionEdgeExtractor ex(config.occlusion);
+  if (config.occlusion.cell_px <= 0)
     for (std::size_t i = 0; i < keyframes.size(); ++i)
-      cells[i] = ex.choose_cell_size(K, keyframes[i].points, T_init);
-  }
+      cells[i] = extractor.choose_cell_size(K, keyframes[i].points, T_init);
   P.cell_px = &cells;
   // The clouds' elevation ranges, once (every level of every solve extracts each keyframe again).
   std::vector<ElevationTanRange> elevation(keyframes.size());
