@@ -254,6 +254,7 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
     for (std::size_t j = 0; j < visible_.size(); ++j) {
       const Visible& o = visible_[j];
       const std::size_t i = static_cast<std::size_t>(o.index);
+      const float el_i = elevation(pts[i]);
       const int gx = col_cell[static_cast<int>(o.u)], gy = row_cell[static_cast<int>(o.v)];
       for (int dy = -1; dy <= 1; ++dy) {  // edge cell at gy + dy: this point is in it (0) or below / above it
         const int ey = gy + dy;
@@ -264,14 +265,13 @@ void OcclusionEdgeExtractor::extract(const CameraIntrinsics& K, const std::vecto
         const float d = depth_[e];
         if (std::abs(o.z - d) > 0.5f * (d * ratio + jmin)) continue;
         const float el_out = elevation(pts[static_cast<std::size_t>(index_[e])]);
-        const float del = (normal_[e].y() < 0 ? 1.0f : -1.0f) * (el_out - elevation(pts[i]));  // >= 0 inward
+        const float del = (normal_[e].y() < 0 ? 1.0f : -1.0f) * (el_out - el_i);  // >= 0 inward
         if (del < -sep || del > step - sep) continue;
         float* el = &phase_el_[e * kMaxPhases];
         unsigned char& m = phase_n_[e];
-        const float ei = elevation(pts[i]);
         bool known = false;
-        for (int j = 0; j < m && !known; ++j) known = std::abs(el[j] - ei) <= sep;
-        if (!known && m < kMaxPhases) el[m++] = ei;
+        for (int q = 0; q < m && !known; ++q) known = std::abs(el[q] - el_i) <= sep;
+        if (!known && m < kMaxPhases) el[m++] = el_i;
       }
     }
   }

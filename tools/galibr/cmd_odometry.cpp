@@ -142,7 +142,8 @@ static const bool registered = register_command({
                      "(diagnostic: OdometryConfig::reassociate_shift)")
           ->check(CLI::NonNegativeNumber);
       app.add_option("--max-associations", a->max_associations,
-                     "neighbour searches per scan at most (diagnostic: OdometryConfig::max_associations)")
+                     "associations (neighbour-search passes over the scan) per scan at most (diagnostic: "
+                     "OdometryConfig::max_associations)")
           ->check(CLI::Range(1, 16));
       add_plane_support_options(app, a->plane_support);
       app.add_option("--rate", a->rate, "nominal LiDAR rate when the dataset has no timestamps");

@@ -7,6 +7,16 @@
 
 namespace galibr::tools {
 
+namespace {
+// Path length of the reference from its first pose to each pose (the segments' length measure).
+std::vector<double> path_lengths(const std::vector<Isometry3>& ref, std::size_t n) {
+  std::vector<double> cum(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k)
+    cum[k] = cum[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  return cum;
+}
+}  // namespace
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -18,9 +28,7 @@ DriftFigures drift_figures(const std::vector<Isometry3>& est, const std::vector<
   DriftFigures f;
   const std::size_t n = std::min(est.size(), ref.size());
   if (n < 2) return f;
-  std::vector<double> cum(n, 0.0);
-  for (std::size_t k = 1; k < n; ++k)
-    cum[k] = cum[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  const std::vector<double> cum = path_lengths(ref, n);
   f.path_length_m = cum[n - 1];
   const Isometry3 rel_ref = ref[0].inverse() * ref[n - 1];
   const Isometry3 rel_est = est[0].inverse() * est[n - 1];
@@ -51,9 +59,7 @@ std::vector<SegmentErrors> segment_errors(const std::vector<Isometry3>& est, con
                                           const std::vector<double>& lengths_m) {
   std::vector<SegmentErrors> out(lengths_m.size() + 1);
   const std::size_t n = std::min(est.size(), ref.size());
-  std::vector<double> cum(n, 0.0);
-  for (std::size_t k = 1; k < n; ++k)
-    cum[k] = cum[k - 1] + (ref[k].translation() - ref[k - 1].translation()).norm();
+  const std::vector<double> cum = path_lengths(ref, n);
   SegmentErrors& all = out.back();
   for (std::size_t l = 0; l < lengths_m.size(); ++l) {
     SegmentErrors& s = out[l];
