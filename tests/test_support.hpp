@@ -11,7 +11,8 @@ namespace galibr::test {
 std::filesystem::path shared_data();
 // Path of a `galibr`/`galibrd` binary in <build>/bin.
 std::filesystem::path binary(const std::string& name);
-// A fresh, empty temporary directory unique to the running test.
+// A fresh, empty temporary directory unique to the running test; removed when the test passes,
+// kept (and named on stderr) when it fails.
 std::filesystem::path temp_dir(const std::string& tag);
 
 }  // namespace galibr::test
