@@ -22,6 +22,7 @@ namespace {
 
 struct FrameArgs {
   std::string dir, overlay;
+  int max_width = 1280;
   SingleFrameOptions options;
 };
 
@@ -84,7 +85,7 @@ int run_frame(const FrameArgs& a) {
 
   if (!a.overlay.empty() && !rep.starts.empty()) {
     OverlayOptions ov;
-    ov.max_width_px = 1280;
+    ov.max_width_px = a.max_width;
     ov.point_radius_px = 2;
     ov.caption = "start 1 (the reference displaced)";
     const cv::Mat top = render_overlay(f.image, rep.scan.points, f.intrinsics, rep.starts[0].T_start, ov);
@@ -112,6 +113,7 @@ const bool registered = register_command(
            ->check(CLI::Range(0.0, 20.0));
        app.add_option("--seed", a->options.seed, "random directions of the starts");
        app.add_option("--overlay", a->overlay, "PNG: the cloud at start 1, refined from it, and at the reference");
+       app.add_option("--max-width", a->max_width, "overlay panels at most this wide (px)")->check(CLI::Range(160, 8192));
        return [a] { return run_frame(*a); };
      }});
 
