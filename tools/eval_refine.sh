@@ -27,6 +27,8 @@
 #           refinement's time-offset estimate and sigma
 #   tilt  - not a degradation but another mount: the LiDAR mounted 8 deg nose-down and 3 deg rolled on
 #           the body, the camera where it was (--lidar-pitch 8 --lidar-roll 3)
+#   mount - another mount: the camera 30 cm further left and 20 cm lower than the preset puts it
+#           (--camera-offset 0 0.3 -0.2)
 set -euo pipefail
 BUILD=${1:-build}
 SEEDS=${2:-"1 2 3 4 5"}
@@ -47,7 +49,8 @@ degrade_flags() {  # $1 = degradation name, $2 = scans of the run
     noise) echo --image-noise 6 --gain-jitter 0.3 ;;
     offset) echo --time-offset 0.008 ;;
     tilt) echo --lidar-pitch 8 --lidar-roll 3 ;;
-    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise offset tilt)" >&2; exit 2 ;;
+    mount) echo --camera-offset 0 0.3 -0.2 ;;
+    *) echo "eval_refine.sh: unknown degradation '$1' (none drop blur bump noise offset tilt mount)" >&2; exit 2 ;;
   esac
 }
 default_frames() { case "$1" in quadruped_*) echo 120 ;; car_rural) echo 100 ;; *) echo 150 ;; esac; }

@@ -42,6 +42,11 @@ const bool registered = galibr::tools::register_command(
            ->capture_default_str()->check(CLI::Range(-30.0, 30.0));
        app.add_option("--lidar-roll", opt->lidar_roll_deg, "LiDAR mounted rolled right side down by this many degrees")
            ->capture_default_str()->check(CLI::Range(-30.0, 30.0));
+       auto cam_offset = std::make_shared<std::vector<double>>();
+       app.add_option("--camera-offset", *cam_offset,
+                      "another mount: the camera moved by x y z metres in the LiDAR frame (x forward, y left, z up) "
+                      "from where the preset draws it")
+           ->expected(3);
        app.add_flag("!--no-recording", opt->recording, "skip the Ouster recording");
        // Degraded data (core/sim/degradation.hpp); all off by default.
        auto bump_rot = std::make_shared<std::vector<double>>();
@@ -72,8 +77,15 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--gain", d.gain, "degrade: exposure gain on linear light")->capture_default_str();
        app.add_option("--gain-jitter", d.gain_jitter, "degrade: per-frame gain drawn in [1-J, 1+J]")
            ->capture_default_str();
-       return [opt, out, bump_rot, bump_trans] {
+       return [opt, out, bump_rot, bump_trans, cam_offset] {
          opt->out = *out;
+         if (cam_offset->size() == 3) {
+           opt->camera_offset_m = galibr::Vec3((*cam_offset)[0], (*cam_offset)[1], (*cam_offset)[2]);
+           if (!(opt->camera_offset_m.norm() <= 2.0)) {
+             std::cerr << "galibr sim: --camera-offset must be finite and within 2 m\n";
+             return 2;
+           }
+         }
          if (bump_rot->size() == 3)
            opt->degradation.bump_rotation_rad =
                galibr::Vec3((*bump_rot)[0], (*bump_rot)[1], (*bump_rot)[2]) * (3.14159265358979323846 / 180.0);

@@ -63,6 +63,7 @@ SimSummary run_sim(const SimOptions& opt, std::ostream& log) {
   sim::SimPreset preset = sim::make_preset(opt.preset);
   preset.motion.lidar_pitch = opt.lidar_pitch_deg * (3.14159265358979323846 / 180.0);
   preset.motion.lidar_roll = opt.lidar_roll_deg * (3.14159265358979323846 / 180.0);
+  preset.mount.position += opt.camera_offset_m;
   auto scenario = sim::make_scenario(preset, opt.seed, opt.frames, opt.degradation);
   sim::Scenario& s = *scenario;
   const bool ouster = preset.lidar == sim::LidarKind::kOusterOs0_128;

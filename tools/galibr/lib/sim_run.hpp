@@ -26,6 +26,8 @@ struct SimOptions {
   sim::Degradation degradation;  // off by default (see core/sim/degradation.hpp)
   // LiDAR mount on the body, overriding the preset's (level) one: see sim::MotionConfig.
   double lidar_pitch_deg = 0.0, lidar_roll_deg = 0.0;
+  // Camera moved by this (m, LiDAR frame) from the preset's drawn position: another mount.
+  Vec3 camera_offset_m = Vec3::Zero();
 };
 
 struct SimSummary {
