@@ -1,6 +1,7 @@
 // `galibr sim` end to end on short sequences: output layout, byte-identical reruns for a seed,
 // different extrinsics for different seeds, and (when the recording is written) a pcap that
 // tshark decodes into the expected Ouster packets.
+#include "drivers/truth.hpp"
 #include "tests/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -62,6 +63,20 @@ TEST(SimOutput, SameSeedIsByteIdenticalAndDifferentSeedsDiffer) {
   // The first matrix row of T_camera_lidar must differ between seeds.
   ASSERT_GT(ta.size(), 4u);
   EXPECT_NE(ta[3], tc[3]);
+}
+
+TEST(SimOutput, CameraOffsetMovesOnlyTheCameraCentreByTheOffset) {
+  const fs::path dir = galibr::test::temp_dir("sim_camera_offset");
+  ASSERT_EQ(run_sim("--preset car_urban --seed 5 --frames 1 --no-recording", dir / "a"), 0) << slurp(dir / "a.log");
+  ASSERT_EQ(run_sim("--preset car_urban --seed 5 --frames 1 --no-recording --camera-offset 0.1 0.3 -0.2", dir / "b"), 0)
+      << slurp(dir / "b.log");
+  const galibr::Isometry3 A = galibr::drivers::load_truth(dir / "a" / "truth.yaml", {}).T_camera_lidar;
+  const galibr::Isometry3 B = galibr::drivers::load_truth(dir / "b" / "truth.yaml", {}).T_camera_lidar;
+  EXPECT_LT((A.linear() - B.linear()).norm(), 1e-9);
+  // Camera centre in the LiDAR frame: -R^T t.
+  const galibr::Vec3 ca = -(A.linear().transpose() * A.translation()), cb = -(B.linear().transpose() * B.translation());
+  EXPECT_NEAR((cb - ca - galibr::Vec3(0.1, 0.3, -0.2)).norm(), 0.0, 1e-6);
+  EXPECT_NE(run_sim("--preset car_urban --frames 1 --camera-offset 0 3 0", dir / "c"), 0);
 }
 
 TEST(SimOutput, KittiLayoutTruthAndRecordingAreComplete) {
