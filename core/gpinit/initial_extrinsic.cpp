@@ -1,7 +1,6 @@
 #include "core/gpinit/initial_extrinsic.hpp"
 
 #include "core/geometry/se3.hpp"
-#include "core/gpinit/ground_map.hpp"
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/joint_motion.hpp"
 #include "core/gpinit/keyframe_chords.hpp"
@@ -89,22 +88,7 @@ Isometry3 combine_ground_poses(const Isometry3& T_ground_lidar, const Isometry3&
   return T_ground_camera.inverse() * T_ground_lidar;
 }
 
-namespace {
-InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg);
-}  // namespace
-
 InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg) {
-  if (!cfg.accumulated_ground) return solve(kfs, cfg);
-  std::vector<GpKeyframe> acc = kfs;
-  GroundMapConfig gm;
-  gm.window_s = cfg.ground_map_window_s;
-  accumulate_ground(acc, gm);
-  return solve(acc, cfg);
-}
-
-namespace {
-
-InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsicConfig& cfg) {
   InitialExtrinsic out;
   const int n = static_cast<int>(kfs.size());
   out.plane_kept.assign(n, false);
@@ -196,8 +180,7 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
         std::vector<Vec3> pl;
         pl.reserve(kfs[k].camera_ground.size());
         for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
-        local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, cfg.local_matched_weights,
-                    &n_loc[k], &d_loc[k]);
+        local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &n_loc[k], &d_loc[k]);
       }
     }
     // --- rotation ---
@@ -301,15 +284,10 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
       for (const auto& p : kfs[k].camera_ground) pl.push_back(R_l_c * (scale * p) + t_l_c);
       Vec3 nl = kfs[k].n_l;
       double dl = kfs[k].d_l;
-      std::vector<char> used;
-      const bool local = local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points,
-                                     cfg.local_matched_weights, &nl, &dl, &used);
-      // The camera points the local plane represents (all when it fell back to the scan's plane).
+      local_plane(kfs[k], ground_index[k], pl, cfg.local_radius_m, cfg.min_local_points, &nl, &dl);
       Vec3 mean_c = Vec3::Zero();
-      int nc = 0;
-      for (std::size_t i = 0; i < kfs[k].camera_ground.size(); ++i)
-        if (!local || !cfg.local_matched_weights || used[i]) { mean_c += kfs[k].camera_ground[i]; ++nc; }
-      mean_c /= std::max(nc, 1);
+      for (const auto& p : kfs[k].camera_ground) mean_c += p;
+      mean_c /= static_cast<double>(kfs[k].camera_ground.size());
       Row r;
       r.a.head<3>() = nl;
       r.a(3) = nl.dot(R_l_c * mean_c);
@@ -342,11 +320,15 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
       lever_arm_rows(mo.m, R, &A, &b);
       for (int i = 0; i < 3; ++i) rows.push_back(Row{A.row(i).transpose(), b(i), mo.sigma_m, false});
     }
-    // The ground rows do not observe the scale (only height - camera height x scale): their scale
-    // column moves to the known side, at the current scale; the step lengths (hand-eye rows) keep
-    // theirs when rows_correct_scale is on (off: no row corrects it).
+    // The camera's metric scale (the LiDAR-chord scale, pipeline) is corrected from the hand-eye
+    // rows' step lengths only. The ground rows do not observe it (only height - camera height x
+    // scale, along one direction), so a ground-row bias moved the scale with the height (sim
+    // car_rural seed 6: correction 0.9885, 1.9 cm at the camera height): their scale column moves
+    // to the known side, at the current scale. Tenth session, h car_rural 1-8 2.93 / 1.30 / 1.11 /
+    // 1.18 / 2.64 / 8.53 / 3.40 / 6.02 -> 2.89 / -1.18 / 1.08 / 0.79 / 2.03 / 6.83 / 1.91 / 1.28 cm,
+    // KITTI 0.39 -> 0.15 cm.
     for (auto& r : rows)
-      if (r.ground || !cfg.rows_correct_scale) {
+      if (r.ground) {
         r.b -= r.a(3) * scale;
         r.a(3) = 0;
       }
@@ -417,15 +399,6 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
           jg.a = r.a;
           jg.b = r.b;
           jg.sigma_m = sig_g;
-          if (cfg.joint_ground_rotation) {
-            // The row as the mean camera point sees it, with the plane offset that reproduces the
-            // row at the rotation it was built at (the union row's own plane; for a pointwise row
-            // the mean of the per-point planes, exact to first order in the rotation change).
-            jg.from_points = true;
-            jg.n_l = r.a.head<3>();
-            jg.m_c = r.m_c;
-            jg.d_l = -r.b - scale * jg.n_l.dot(R.transpose() * r.m_c);
-          }
           ji.ground.push_back(jg);
         }
       ji.scale_length_m = scale_length;
@@ -612,7 +585,7 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
       Vec3 mean_c = Vec3::Zero();
       for (const auto& p : kf.camera_ground) mean_c += p;
       mean_c /= static_cast<double>(std::max<std::size_t>(kf.camera_ground.size(), 1));
-      if (!local_plane(kf, ground_index[gu.k], pl, cfg.local_radius_m, cfg.min_local_points, false, &un, &ud)) continue;
+      if (!local_plane(kf, ground_index[gu.k], pl, cfg.local_radius_m, cfg.min_local_points, &un, &ud)) continue;
       if (!pointwise_ground(kf, ground_index[gu.k], pl, q, cfg.local_radius_m, cfg.min_local_points, &pn, &pnq, &pd))
         continue;
       const double r_union = un.dot(R_l_c * (scale * mean_c) + t_l_c) + ud;
@@ -627,12 +600,6 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
     if (cfg.sigma_model_height) {
       if (model_rows_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_rows_h);
       if (model_pw_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_pw_h);
-    }
-    // Opt-in: the halves' disagreement added in quadrature (an error the formal covariance does
-    // not model, e.g. a ground-row bias that changes along the window); README "Camera GP-init".
-    if (cfg.sigma_floor_halves) {
-      if (floor_h > 0) out.sigma[1] = std::hypot(out.sigma[1], floor_h);
-      if (floor_rot[0] > 0) out.sigma[3] = std::hypot(out.sigma[3], floor_rot[0]);
     }
     std::string bad;
     char buf[160];
@@ -664,7 +631,5 @@ InitialExtrinsic solve(const std::vector<GpKeyframe>& kfs, const InitialExtrinsi
                std::to_string(out.motions_used) + " motions, " + std::to_string(out.turns_used) + " turns";
   return out;
 }
-
-}  // namespace
 
 }  // namespace galibr::gpinit

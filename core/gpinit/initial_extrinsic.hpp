@@ -62,13 +62,6 @@ struct InitialExtrinsicConfig {
   double reject_floor_rad = 0.01;
   double local_radius_m = 1.0;           // LiDAR ground near the camera's ground points
   bool local_normals = true;             // rotation from the LiDAR normal of that local ground too
-  // The local LiDAR plane weighted so that every camera point counts once (each spreads a weight of 1
-  // over its LiDAR neighbours), and the camera mean over the points with a neighbour: both sensors
-  // then measure the same patch with the same distribution (curved ground: sim car_rural).
-  // Off: measured (seventh session, with joint_ground_rotation on, 40 scans) car_urban h all <= 2 cm
-  // but car_rural 3.24 / 0.02 / 2.26 / 2.06 / 1.70 cm against 3.73 / -0.63 / 1.52 / 1.42 / 3.63 off,
-  // KITTI roll 0.08 -> 0.24 deg: no net gain yet (README "Camera GP-init").
-  bool local_matched_weights = false;
   int min_local_points = 10;
   // Ground rows compare every camera ground point with the LiDAR plane within local_radius_m of that
   // point alone (the LiDAR surface at the point), averaged over the points, instead of the mean
@@ -79,22 +72,6 @@ struct InitialExtrinsicConfig {
   // 6.02 -> 3.62 / 1.35 / 1.77 / 1.86 / 4.31 / 13.04 / 2.84 / 5.38 cm: the union plane's bias had been
   // offsetting the rotation's part (pitch x 10 m) and the scale trade; not re-measured with the scale held.
   bool pointwise_ground_rows = false;
-  // The LiDAR ground of every keyframe is the window's ground accumulated in the odometry world
-  // (ground_map.hpp: one point per 0.25 m cell, the one seen from the shortest range, keyframes
-  // within +- ground_map_window_s) instead of that keyframe's own scan: the camera's ground points
-  // lie 5-15 m ahead, where one scan has a few sparse rings.
-  bool accumulated_ground = false;
-  double ground_map_window_s = 3.0;
-  // The camera's metric scale (the LiDAR-chord scale, pipeline) is corrected by the translation
-  // solve from the hand-eye rows' step lengths only. The ground rows never observe it: they see
-  // height - (camera height) x scale along one direction, so a ground-row bias moved the scale with
-  // the height (ninth session's rule; sim car_rural seed 6: VO scale +0.29 %, correction 0.9885,
-  // i.e. 1.2 % wrong = 1.9 cm at the camera height). Tenth session, sim h car_rural 1-8 2.93 / 1.30 /
-  // 1.11 / 1.18 / 2.64 / 8.53 / 3.40 / 6.02 -> 2.89 / -1.18 / 1.08 / 0.79 / 2.03 / 6.83 / 1.91 /
-  // 1.28 cm, rover_yard 1-7 1.30 / 1.25 / 1.30 / 2.77 / 0.87 / -0.11 / 0.61 -> 0.02 / -0.06 / 0.45 /
-  // 0.69 / -0.02 / -0.86 / 0.04 cm, KITTI 0.39 -> 0.15 cm. Off: no row corrects it (scale 1; car_rural
-  // about the same, KITTI 0.78 cm, CalibratorSynthetic.DegenerateOdometryStretch... 3.7 cm).
-  bool rows_correct_scale = true;
   double step_sigma_m = 0.01;            // hand-eye rows: sigma = step_sigma + step_sigma_rel·|p_l|
   double step_sigma_rel = 0.02;
   double prior_sigma_m = 0.5;            // zero prior on the lever arm: the variance reported along the
@@ -113,16 +90,10 @@ struct InitialExtrinsicConfig {
   // Rotation, lever arm and scale solved jointly from every keyframe motion after each alternation
   // (joint_motion.hpp). Off: the alternation's Wahba rotation and its translation (the old result).
   bool joint_lever_arm = true;
-  // The joint solve's ground rows follow its rotation (JointGroundRow::from_points) instead of being
-  // held at the alternation's. Off: measured (seventh session) rover_yard h 1.20 / 1.37 / 1.29 / 2.56 /
-  // 1.11 cm against 1.13 / 1.39 / 1.34 / 2.62 / 1.24 off; cars mixed (rural seeds 1, 5 better, 2, 4 worse).
-  // Tenth session, with no row correcting the scale: sim car_rural (40 scans, seeds 1-8) h 3.08 / -0.09 /
-  // 1.08 / 1.66 / 1.69 / 6.52 / 1.58 / 1.25 -> 1.02 / 2.70 / 0.73 / 0.49 / -0.45 / -0.54 / 1.73 /
-  // 0.68 cm, rover_yard <= 0.64 cm either way, but KITTI h 0.78 -> 2.39 cm (above the paper's 1.80).
-  bool joint_ground_rotation = false;
   // The joint solve's ground rows relinearised at its own rotation and the solve repeated (3 passes):
-  // the height is the one for the reported rotation, but the rows do not pull the rotation (unlike
-  // joint_ground_rotation).
+  // the height is the one for the reported rotation, but the rows do not pull the rotation.
+  // Opt-in (README "Camera GP-init"): with pointwise_ground_rows it meets sim car_rural 1-8 but
+  // KITTI h 0.15 -> 0.81 cm and unseen car_urban mean |h| 2.40 -> 3.22 cm.
   bool ground_rows_follow_rotation = false;
   // The joint solve decides its lever-arm directions from turns: tilts (roll/pitch wobble of the
   // motions and of the ground normals) below min_turn_rad are no lever-arm information; unsolved
@@ -131,12 +102,6 @@ struct InitialExtrinsicConfig {
   // 5.9-8.6 cm -> held at zero (-3.7 / 3.4 / -4.8 / -3.0 / -4.1 cm, sigma 86 cm).
   bool lever_arm_from_turns = true;
   bool unsolved_variance_is_prior = true;
-  // Add half the difference of the first and the second half of the keyframe window (quality
-  // gpinit_floor_height_m, gpinit_floor_rot_0_deg, written either way) in quadrature to the height
-  // sigma (camera y) and to the rotation sigma about the camera x. Off by default (69 sims: |err| /
-  // sigma beyond 3 on h 7 -> 2 runs, on rot x 9 -> 1, KITTI sigma_y 3.04 -> 4.8 cm; README "Camera
-  // GP-init"; not checked on refinement or `converged` yet).
-  bool sigma_floor_halves = false;
   // Add the height differences of two other ground models (quality gpinit_model_rows_height_m:
   // the ground rows at the reported rotation; gpinit_model_pointwise_height_m: each camera point
   // against the LiDAR plane at that point; both written either way) in quadrature to the height

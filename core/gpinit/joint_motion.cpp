@@ -62,8 +62,7 @@ Residuals residuals(const JointMotionInput& in, const Mat3& R, const Vec4& x, do
   }
   for (const auto& g : in.ground) {
     block(Block::kGround, 1);
-    if (g.from_points) r.push_back((g.n_l.dot(s * (R.transpose() * g.m_c) + t) + g.d_l) / g.sigma_m);
-    else r.push_back((g.a.dot(x) - g.b) / g.sigma_m);
+    r.push_back((g.a.dot(x) - g.b) / g.sigma_m);
   }
   out.r = Eigen::Map<const VecX>(r.data(), static_cast<Eigen::Index>(r.size()));
   return out;
@@ -189,11 +188,10 @@ JointMotionResult solve_joint_motion(const JointMotionInput& in, const JointMoti
       m.motion.R_l = geometry::so3_exp(w);
     }
     for (auto& g : in_turns.ground) {
-      const Vec3 n = g.from_points ? g.n_l : Vec3(g.a.head<3>());
+      const Vec3 n = g.a.head<3>();
       const double len = n.norm();
       if (len <= 0 || std::acos(std::clamp(n.dot(up) / len, -1.0, 1.0)) >= cfg.lever_arm_min_turn_rad) continue;
-      if (g.from_points) g.n_l = len * up;
-      else g.a.head<3>() = len * up;
+      g.a.head<3>() = len * up;
     }
   }
   Eigen::Matrix<double, 4, Eigen::Dynamic> Vo;  // observed directions of x (scaled)

@@ -14,8 +14,7 @@
 //   - turn axes       R a_l - a_c                       (rotation; turns above the axis threshold)
 //   - motion direction u^ x (s R^T p_c)^                (rotation and the lever arm across the motion)
 //   - motion length   u^ . (s R^T p_c) - |u|            (lever arm along the motion and the scale)
-//   - ground rows     n_l . (s R^T m_c + t) + d_l       (height, scale and the tilt at the camera
-//                                                        points' distance; or a . [t, s] - b, rotation held)
+//   - ground rows     a . [t, s] - b                    (height; linearised at the start rotation, held)
 // The yaw and the forward lever arm separate where the curvature changes along the window (a straight
 // part and a curve, curves of different radius). A direction of [t, s] the data do not observe (the
 // Schur complement of the rotation has information below min_info along it) is held at the prior
@@ -40,16 +39,6 @@ struct JointGroundRow {  // a . [t_l_c, s] = b
   Eigen::Vector4d a = Eigen::Vector4d::Zero();
   double b = 0;
   double sigma_m = 0.02;
-  // With the camera points (from_points): the row as they see it at the solve's current rotation,
-  //   n_l . (s R^T m_c + t_l_c) + d_l = 0   (m_c: mean camera ground point, camera frame, metric;
-  //   n_l, d_l: the local LiDAR plane under them),
-  // of which a, b are the linearisation at one rotation. The far camera points' height depends on
-  // the rotation (0.1 deg at 10 m = 1.7 cm), so a row held at the start rotation leaves the height
-  // solved for that rotation when the solve moves it.
-  bool from_points = false;
-  Vec3 n_l = Vec3::UnitZ();
-  double d_l = 0;
-  Vec3 m_c = Vec3::Zero();
 };
 
 struct JointMotionInput {

@@ -34,28 +34,17 @@ void horizontal_neighbours(const GpKeyframe& kf, const GroundIndex& index, const
 
 // Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): the LiDAR
 // ground points within `radius` of a camera ground point, measured along the ground.
-// matched_weights: each camera point spreads a weight of 1 over its LiDAR neighbours, so that the
-// plane is fitted to the LiDAR ground with the camera points' own distribution over the patch (on
-// curved ground a plane through every neighbour equally sits cm off the terrain under the camera
-// points: sim car_rural, `galibr gpdiag`'s "patch" column); `cam_used` (optional) marks the camera
-// points that have a neighbour, i.e. that the plane represents.
 bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec3>& cam_pts_l, double radius,
-                 int min_pts, bool matched_weights, Vec3* n, double* d, std::vector<char>* cam_used) {
-  if (cam_used) cam_used->assign(cam_pts_l.size(), 0);
+                 int min_pts, Vec3* n, double* d) {
   if (kf.lidar_ground.empty() || cam_pts_l.empty() || !(radius > 0)) return false;
   if (!index.built) index.build(kf, radius);
   const Vec3 up = index.up;
   const double r2 = radius * radius;
   std::vector<double> weight(kf.lidar_ground.size(), 0.0);
   std::vector<int> nb;
-  for (std::size_t c = 0; c < cam_pts_l.size(); ++c) {
-    horizontal_neighbours(kf, index, cam_pts_l[c], r2, nb);
-    if (nb.empty()) continue;
-    if (cam_used) (*cam_used)[c] = 1;
-    for (int j : nb) {
-      if (matched_weights) weight[j] += 1.0 / static_cast<double>(nb.size());
-      else weight[j] = 1.0;
-    }
+  for (const Vec3& c : cam_pts_l) {
+    horizontal_neighbours(kf, index, c, r2, nb);
+    for (int j : nb) weight[j] = 1.0;
   }
   int count = 0;
   double wsum = 0;

@@ -50,11 +50,9 @@ struct GroundIndex {
 
 // Local LiDAR ground plane under the camera's ground points (all in the LiDAR frame): one plane
 // through the LiDAR ground points within `radius` (along the ground) of any camera point.
-// matched_weights: each camera point spreads a weight of 1 over its LiDAR neighbours; `cam_used`
-// (optional) marks the camera points that have a neighbour. False: fewer than min_pts neighbours
-// or not a ground patch (normal > 20 deg off the scan's).
+// False: fewer than min_pts neighbours or not a ground patch (normal > 20 deg off the scan's).
 bool local_plane(const GpKeyframe& kf, GroundIndex& index, const std::vector<Vec3>& cam_pts_l, double radius,
-                 int min_pts, bool matched_weights, Vec3* n, double* d, std::vector<char>* cam_used = nullptr);
+                 int min_pts, Vec3* n, double* d);
 
 // Pointwise ground row: every camera ground point (LiDAR frame, `cam_pts_l`) against the plane
 // through the LiDAR ground within `radius` of that point alone, i.e. the LiDAR surface at the

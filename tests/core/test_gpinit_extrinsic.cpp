@@ -154,28 +154,6 @@ TEST(GpinitInitialExtrinsic, StraightDriveRotationAndHeightWithLargeHorizontalSi
   EXPECT_LT(std::abs(e.translation.x()), 3 * r.sigma[0]);
 }
 
-TEST(GpinitInitialExtrinsic, SigmaFloorHalvesAddsTheHalvesOnlyToHeightAndCameraXRotation) {
-  // Noisy normals: the two halves of the window disagree by a measurable amount.
-  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
-  std::mt19937 rng(11);
-  const auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng, 0.02);
-  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs);
-  InitialExtrinsicConfig floored;
-  floored.sigma_floor_halves = true;
-  const InitialExtrinsic r1 = solve_initial_extrinsic(kfs, floored);
-  ASSERT_TRUE(r0.ok) << r0.reason;
-  ASSERT_TRUE(r1.ok) << r1.reason;
-  const double fh = r0.quality.at("gpinit_floor_height_m"), fr = deg2rad(r0.quality.at("gpinit_floor_rot_0_deg"));
-  ASSERT_GT(fh, 0);
-  ASSERT_GT(fr, 0);
-  // Written either way, the same floors; the flag changes nothing but the two sigmas.
-  EXPECT_DOUBLE_EQ(r1.quality.at("gpinit_floor_height_m"), fh);
-  EXPECT_DOUBLE_EQ(r1.sigma[1], std::hypot(r0.sigma[1], fh));
-  EXPECT_DOUBLE_EQ(r1.sigma[3], std::hypot(r0.sigma[3], fr));
-  for (int i : {0, 2, 4, 5}) EXPECT_DOUBLE_EQ(r1.sigma[i], r0.sigma[i]) << i;
-  EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
-}
-
 TEST(GpinitInitialExtrinsic, SigmaModelHeightAddsTheOtherGroundModelsOnlyToHeight) {
   const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
   std::mt19937 rng(11);
@@ -208,18 +186,15 @@ TEST(GpinitInitialExtrinsic, SigmaModelHeightAddsTheOtherGroundModelsOnlyToHeigh
   EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
 }
 
-TEST(GpinitInitialExtrinsic, AccumulatedGroundAndRowsFollowingTheRotationKeepAStraightDriveHeight) {
+TEST(GpinitInitialExtrinsic, RowsFollowingTheRotationKeepAStraightDriveHeight) {
   const StraightDrive d = straight_drive(4, 0.0);
-  for (int variant = 0; variant < 2; ++variant) {
-    InitialExtrinsicConfig cfg;
-    cfg.accumulated_ground = variant == 0;
-    cfg.ground_rows_follow_rotation = variant == 1;
-    const InitialExtrinsic r = solve_initial_extrinsic(d.keyframes, cfg);
-    ASSERT_TRUE(r.ok) << r.reason;
-    const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
-    EXPECT_LT(std::abs(e.translation.y()), 0.02) << variant;
-    EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5) << variant;
-  }
+  InitialExtrinsicConfig cfg;
+  cfg.ground_rows_follow_rotation = true;
+  const InitialExtrinsic r = solve_initial_extrinsic(d.keyframes, cfg);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
+  EXPECT_LT(std::abs(e.translation.y()), 0.02);
+  EXPECT_LT(rad2deg(e.rpy.cwiseAbs().maxCoeff()), 0.5);
 }
 
 TEST(GpinitInitialExtrinsic, TurnsMakeTheLeverArmObservable) {
@@ -364,8 +339,7 @@ TEST(GpinitInitialExtrinsic, GroundRowBiasDoesNotMoveTheChordScale) {
 }
 
 TEST(GpinitInitialExtrinsic, StepLengthsCorrectAWrongChordScale) {
-  // The camera side 2 % too long (a chord scale from few chords): the step lengths correct it;
-  // with rows_correct_scale off the scale stays as given.
+  // The camera side 2 % too long (a chord scale from few chords): the step lengths correct it.
   const StraightDrive d = straight_drive(0, 0.0);
   std::vector<GpKeyframe> kfs = d.keyframes;
   for (auto& g : kfs) {
@@ -378,9 +352,4 @@ TEST(GpinitInitialExtrinsic, StepLengthsCorrectAWrongChordScale) {
   EXPECT_NEAR(r.scale_correction, 1 / 1.02, 0.003);
   const auto e = geometry::extrinsic_error(r.T_camera_lidar, d.T_c_l);
   EXPECT_LT(std::abs(e.translation.y()), 0.015);
-  InitialExtrinsicConfig held;
-  held.rows_correct_scale = false;
-  const InitialExtrinsic h = solve_initial_extrinsic(kfs, held);
-  ASSERT_TRUE(h.ok) << h.reason;
-  EXPECT_DOUBLE_EQ(h.scale_correction, 1.0);
 }

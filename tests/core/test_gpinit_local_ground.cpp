@@ -48,7 +48,7 @@ TEST(GpinitLocalGround, PointwiseRowsMatchTheSurfaceWhereOnePlaneThroughThePatch
   GroundIndex index;
   Vec3 n;
   double d = 0;
-  ASSERT_TRUE(local_plane(kf, index, cam, 1.0, 10, false, &n, &d));
+  ASSERT_TRUE(local_plane(kf, index, cam, 1.0, 10, &n, &d));
   double union_resid = 0;
   for (const auto& p : cam) union_resid += n.dot(p) + d;
   union_resid /= static_cast<double>(cam.size());

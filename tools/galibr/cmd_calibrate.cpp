@@ -83,7 +83,7 @@ struct CalibrateOptions {
   double gap_shift = -1;
   double ring_shift = -1;
   bool ring_phases = false;
-  galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
+  galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --rows-follow-rotation, --no-sigma-model-height
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
   double local_radius = -1;

@@ -10,7 +10,6 @@
 //     height above the terrain (placed with the true LiDAR pose).
 // One line per keyframe, then the window summary. A diagnostic; no figure here is a calibration.
 #include "core/geometry/se3.hpp"
-#include "core/gpinit/ground_map.hpp"
 #include "core/gpinit/hand_eye.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
 #include "core/gpinit/wahba.hpp"
@@ -362,14 +361,7 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   std::printf("kept planes: mean dc_err %.2f cm, dl_err %.2f cm, hit above terrain %.2f cm, depth err %.2f %%, "
               "est. point above terrain %.2f cm, LiDAR ground above terrain %.2f cm\n",
               mean(all_dc), mean(all_dl), mean(all_hit), mean(all_derr), mean(all_estz), mean(all_lgz));
-  // The patch split against the LiDAR ground the solve used (--accumulated-ground: the window's).
-  std::vector<galibr::gpinit::GpKeyframe> kfs_ground = kfs;
-  if (cfg.initial_extrinsic.accumulated_ground) {
-    galibr::gpinit::GroundMapConfig gm;
-    gm.window_s = cfg.initial_extrinsic.ground_map_window_s;
-    galibr::gpinit::accumulate_ground(kfs_ground, gm);
-  }
-  patch_split(*sc, kfs_ground, gp, res);
+  patch_split(*sc, kfs, gp, res);
   motion_split(*sc, kfs, gp, 0.0, true);
   for (const double c : {0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0}) motion_split(*sc, kfs, gp, c, false);
   if (res.has_init) {
