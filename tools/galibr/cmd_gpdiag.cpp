@@ -226,7 +226,11 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
     return T;
   };
   auto ang = [](const Vec3& a, const Vec3& b) { return galibr::geometry::rad2deg(std::atan2(a.cross(b).norm(), a.dot(b))); };
-  std::vector<double> a_lid, a_lint, a_cam, a_pair, a_pair0, a_solv, a_len;
+  std::vector<double> a_lid, a_lint, a_cam, a_pair, a_pair0, a_solv, a_len, e_cam, e_lid;
+  // Signed elevation error of a step direction in the LiDAR axes (deg; camera steps mapped with the
+  // true rotation): a systematic one pitches the rotation solved from the motion directions.
+  auto elev = [](const Vec3& v) { return galibr::geometry::rad2deg(std::asin(std::clamp(v.z() / v.norm(), -1.0, 1.0))); };
+  const galibr::Mat3 R_l_c_true = Tt.linear().transpose();
   if (per_step)
     std::printf("motion split, chords >= %.2f s (deg; dz cm):\n%3s %3s %5s %6s %6s %6s %6s %6s %6s %6s %6s\n", chord_s,
                 "k0", "k1", "dt_s", "len_m", "lid", "lint", "cam", "pair", "pair0", "solv", "dz");
@@ -264,6 +268,8 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
     a_pair0.push_back(pair0);
     a_solv.push_back(solv);
     a_len.push_back(dl_t.translation().norm());
+    e_cam.push_back(elev(R_l_c_true * dc.translation()) - elev(R_l_c_true * dc_t.translation()));
+    e_lid.push_back(elev(dl.translation()) - elev(dl_t.translation()));
     if (per_step)
       std::printf("%3zu %3zu %5.2f %6.3f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f\n", k0, k1, 1e-9 * (t1 - t0),
                   dl_t.translation().norm(), lid, lint, cam, pair, pair0, solv, dz);
@@ -277,6 +283,12 @@ void motion_split(const galibr::sim::Scenario& sc, const std::vector<galibr::gpi
               "pair %.2f pair0 %.2f solv %.2f\n",
               chord_s, a_len.size(), median(a_len), rms(a_lid), rms(a_lint), rms(a_cam), rms(a_pair), rms(a_pair0),
               rms(a_solv));
+  auto avg = [](const std::vector<double>& v) {
+    double q = 0;
+    for (double x : v) q += x;
+    return v.empty() ? NAN : q / v.size();
+  };
+  std::printf("  signed elevation error, LiDAR axes (deg, mean): cam %+.3f lid %+.3f\n", avg(e_cam), avg(e_lid));
 }
 
 int run(const std::string& dataset, const std::string& preset, int seed, int frames, const std::string& points_out,
@@ -307,11 +319,18 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
   std::printf("%3s %4s %4s %5s %7s %7s %7s %7s %7s %8s %8s %7s %7s\n", "kf", "kept", "n", "depth", "derr%", "obj%",
               "curb%", "offrd%", "hitz_cm", "dc_err", "dl_err", "lgz_cm", "estz_cm");
   std::vector<double> all_dc, all_dl, all_hit, all_derr, all_estz, all_lgz;
+  // Signed camera-side tilts (kept keyframes): the camera plane normal against the plane through the
+  // true hits of its inliers, in the LiDAR axes at that time (forward / lateral components, deg), and
+  // the estimated points' height above the terrain against their depth (a tilt is a slope).
+  std::vector<double> nerr_fwd, nerr_lat;
+  double sd = 0, sz = 0, sdd = 0, sdz = 0;
+  int sn = 0;
   for (std::size_t k = 0; k < kfs.size(); ++k) {
     const auto& g = kfs[k];
     const galibr::Isometry3 Tc = sc->sim_T_camera(g.stamp_ns + off), Tl = sc->sim_T_lidar(g.stamp_ns + off);
     const bool kept = k < gp.plane_kept.size() && gp.plane_kept[k];
     std::vector<double> derr, hitz, estz, depth;
+    std::vector<galibr::Vec3> hits;
     int obj = 0, curb = 0, offroad = 0;
     for (const auto& p : g.camera_ground) {
       const galibr::Vec3 o = Tc.translation(), d = (Tc.linear() * p).normalized();
@@ -324,6 +343,8 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
       hitz.push_back(hz);
       const galibr::Vec3 pw = Tc * p;
       estz.push_back(pw.z() - terrain.height(pw.x(), pw.y()));
+      hits.push_back(hit.point);
+      if (kept) { sd += hit.t; sz += estz.back(); sdd += hit.t * hit.t; sdz += hit.t * estz.back(); ++sn; }
       const double lat = world.path_distance().at(hit.point.x(), hit.point.y());
       if (hit.material != galibr::sim::Material::kGround) ++obj;
       if (hit.material == galibr::sim::Material::kCurb) ++curb;
@@ -348,6 +369,19 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
                 median(depth), 100 * median(derr) / std::max(1e-9, median(depth)), obj * pct, curb * pct, offroad * pct,
                 100 * mean(hitz), dc_err, dl_err, 100 * median(lgz), 100 * mean(estz),
                 g.camera_plane_ok ? "" : g.camera_plane_why.c_str());
+    if (kept && hits.size() >= 10) {
+      galibr::Vec3 c = galibr::Vec3::Zero();
+      for (const auto& h : hits) c += h;
+      c /= static_cast<double>(hits.size());
+      galibr::Mat3 C = galibr::Mat3::Zero();
+      for (const auto& h : hits) C += (h - c) * (h - c).transpose();
+      Eigen::SelfAdjointEigenSolver<galibr::Mat3> es(C);
+      galibr::Vec3 nt = es.eigenvectors().col(0);
+      if (nt.z() < 0) nt = -nt;
+      const galibr::Vec3 e = Tl.linear().transpose() * (Tc.linear() * g.n_c.normalized() - nt);
+      nerr_fwd.push_back(galibr::geometry::rad2deg(e.x()));
+      nerr_lat.push_back(galibr::geometry::rad2deg(e.y()));
+    }
     if (kept) {
       all_dc.push_back(dc_err);
       all_dl.push_back(dl_err);
@@ -358,6 +392,14 @@ int run(const std::string& dataset, const std::string& preset, int seed, int fra
     }
   }
   if (pf) std::fclose(pf);
+  {
+    const double den = sn * sdd - sd * sd;
+    const double slope = sn > 2 && den > 0 ? (sn * sdz - sd * sz) / den : NAN;
+    const double icpt = sn > 2 ? (sz - slope * sd) / sn : NAN;
+    std::printf("camera tilt (kept): plane normal minus the true patch normal, LiDAR axes: forward %+.3f deg, "
+                "lateral %+.3f deg (mean of %zu); points above terrain vs depth: %+.2f cm + %+.3f cm/m x depth\n",
+                mean(nerr_fwd), mean(nerr_lat), nerr_fwd.size(), 100 * icpt, 100 * slope);
+  }
   std::printf("kept planes: mean dc_err %.2f cm, dl_err %.2f cm, hit above terrain %.2f cm, depth err %.2f %%, "
               "est. point above terrain %.2f cm, LiDAR ground above terrain %.2f cm\n",
               mean(all_dc), mean(all_dl), mean(all_hit), mean(all_derr), mean(all_estz), mean(all_lgz));
