@@ -192,6 +192,9 @@ struct Problem {
   // camera translation axis (0 = axis not searched); no search when every range is 0.
   const std::vector<ChamferMaps>* chamfer = nullptr;
   Vec3 search_range_m = Vec3::Zero();
+  // Parameters the coarse levels (radius > rotation_only_above_px) solve for: the rotation, or with
+  // RefineConfig::coarse_levels_solve_weak_translation the start's weak translation axes.
+  std::array<bool, 6> coarse_free{{false, false, false, true, true, true}};
 };
 
 struct Linearisation {
@@ -449,10 +452,22 @@ SolveOutcome solve(const Problem& P, const Isometry3& T_init) {
         A(6, 6) += lambda * L.H(6, 6);
         delta.setZero();
         if (radius > c.rotation_only_above_px) {
-          // Coarse levels: rotation only. At GP-init-sized errors the rotation dominates the pixel
-          // offsets; letting the weakly observed translation follow wrong coarse associations
-          // drags it into a false minimum. The time offset (a translation-like shift) waits too.
-          delta.segment<3>(3) = A.block<3, 3>(3, 3).ldlt().solve(-L.g.segment<3>(3));
+          // Coarse levels: rotation only (or the start's weak translation axes, Problem::coarse_free).
+          // At 1.5-2 deg start errors the rotation dominates the pixel offsets; letting the weakly
+          // observed translation follow wrong coarse associations drags it into a false minimum.
+          // The time offset (a translation-like shift) waits too.
+          int free_axes[6];
+          int nf = 0;
+          for (int a = 0; a < 6; ++a)
+            if (P.coarse_free[static_cast<std::size_t>(a)]) free_axes[nf++] = a;
+          Mat6 Af = Mat6::Identity();
+          Vec6 gf = Vec6::Zero();
+          for (int a = 0; a < nf; ++a) {
+            gf(a) = -L.g(free_axes[a]);
+            for (int b = 0; b < nf; ++b) Af(a, b) = A(free_axes[a], free_axes[b]);
+          }
+          const Vec6 x = Af.ldlt().solve(gf);  // the unused rows are identity: zero there
+          for (int a = 0; a < nf; ++a) delta(free_axes[a]) = x(a);
         } else if (P.estimate_dt) {
           delta = A.ldlt().solve(-L.g);
         } else {
@@ -716,6 +731,17 @@ RefineResult refine_extrinsic(const RefineConfig& config, const CameraIntrinsics
   std::vector<ElevationTanRange> elevation(keyframes.size());
   for (std::size_t i = 0; i < keyframes.size(); ++i) elevation[i] = elevation_tan_range(keyframes[i].points);
   P.elevation = &elevation;
+  // Coarse levels on the start's weak translation axes (RefineConfig::coarse_levels_solve_weak_translation).
+  if (config.coarse_levels_solve_weak_translation) {
+    std::array<bool, 6> weak{{false, false, false, false, false, false}};
+    bool any = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double s = start_sigma[a];
+      weak[a] = std::isfinite(s) && s > config.coarse_weak_translation_sigma_m;
+      any = any || weak[a];
+    }
+    if (any) P.coarse_free = weak;
+  }
   // Basin search over the start's weak translation axes.
   std::vector<ChamferMaps> chamfer;
   for (int a = 0; a < 3; ++a) {

@@ -52,6 +52,19 @@ struct RefineConfig {
   double huber_min_px = 1.0;
   bool cauchy = true;                // Cauchy kernel (redescending) instead of Huber, same scale
   double rotation_only_above_px = 20;  // levels with a larger radius solve for the rotation only
+  // Coarse levels from the start's sigma (refine_extrinsic with a start sigma; off by default). The
+  // coarse levels above solve for the rotation because a start 1.5-2 deg off dominates the pixel
+  // offsets there. GP-init's start is the other way round: its rotation is known to 0.1-0.2 deg, its
+  // horizontal lever arm not at all (a zero prior, sigma ~0.9 m), and a rotation-only level turns the
+  // lever-arm error into a rotation error (simulated car_rural 9: heading 0.04 -> 0.52 deg at the
+  // 30 px level with the forward 23 cm off; the translation levels then follow the x / heading valley
+  // to x +25 cm). With this on and a start sigma given, the coarse levels solve for the start's weak
+  // translation axes (sigma above coarse_weak_translation_sigma_m) with the rotation held at the
+  // start, when there is such an axis; otherwise for the rotation as before. Not the default: on
+  // KITTI both halves then agree on a forward / lateral error of 3 cm at a model sigma of ~1 cm and
+  // the run is reported converged 3.05 cm off (README "Edge refinement", thirteenth session).
+  bool coarse_levels_solve_weak_translation = false;
+  double coarse_weak_translation_sigma_m = 0.05;
   int iterations_per_level = 20;
   // A level ends when a step taken with fresh associations is below both (0.5 mm / 0.003 deg: 40x
   // below the 2 cm / 0.3 deg target

@@ -412,6 +412,35 @@ TEST(Refine, BasinSearchPullsInAForwardLeverArmErrorOfGpInitSize) {
               100 * e.translation.z());
 }
 
+TEST(Refine, CoarseLevelsCanSolveTheStartsWeakLeverArmWithItsRotationHeld) {
+  // GP-init-like start: rotation within 0.1 deg, horizontal lever arm 40 cm / 15 cm off with a
+  // zero-prior sigma. With coarse_levels_solve_weak_translation the coarse levels move only x and z
+  // (camera axes) and hold the rotation; the fine levels then end within 1 cm.
+  const CameraIntrinsics K = test_camera();
+  const Isometry3 T_true = truth_extrinsic();
+  const auto kfs = box_scene(K, T_true, 8, 7);
+  const Isometry3 T0 = perturb(T_true, Vec3(0.15, 0.0, 0.40), Vec3(deg2rad(0.1), deg2rad(-0.1), deg2rad(0.05)));
+  const std::array<double, 6> sigma{{0.86, 0.03, 0.86, deg2rad(0.1), deg2rad(0.2), deg2rad(0.2)}};
+  RefineConfig cfg;
+  cfg.check_subsets = false;
+  cfg.coarse_levels_solve_weak_translation = true;
+  const RefineResult r = refine_extrinsic(cfg, K, kfs, T0, sigma);
+  const auto e = geometry::extrinsic_error(r.T_camera_lidar, T_true);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(e.translation[i]), 0.010) << "axis " << i;
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(e.rpy[i]), deg2rad(0.05)) << "axis " << i;
+  // Without a start sigma there is no weak axis: the coarse levels solve the rotation, as by default.
+  const RefineResult d = refine_extrinsic(cfg, K, kfs, T0);
+  RefineConfig plain = cfg;
+  plain.coarse_levels_solve_weak_translation = false;
+  const RefineResult p = refine_extrinsic(plain, K, kfs, T0);
+  EXPECT_TRUE(d.T_camera_lidar.isApprox(p.T_camera_lidar, 1e-12));
+  const auto ep = geometry::extrinsic_error(refine_extrinsic(plain, K, kfs, T0, sigma).T_camera_lidar, T_true);
+  std::printf("[coarse lever arm] error %.2f %.2f %.2f cm, %.3f %.3f %.3f deg; rotation-only coarse levels %.2f %.2f %.2f cm\n",
+              100 * e.translation.x(), 100 * e.translation.y(), 100 * e.translation.z(), rad2deg(e.rpy.x()),
+              rad2deg(e.rpy.y()), rad2deg(e.rpy.z()), 100 * ep.translation.x(), 100 * ep.translation.y(),
+              100 * ep.translation.z());
+}
+
 TEST(Refine, FeaturelessSceneIsRejectedWithNoEdges) {
   const CameraIntrinsics K = test_camera();
   const Isometry3 T = truth_extrinsic();

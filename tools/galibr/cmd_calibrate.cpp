@@ -83,6 +83,7 @@ struct CalibrateOptions {
   double gap_shift = -1;
   double ring_shift = -1;
   bool ring_phases = false;
+  bool coarse_lever_arm = false;
   galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
@@ -110,6 +111,7 @@ int run(const CalibrateOptions& o) {
   if (o.gap_shift >= 0) cfg.refine.occlusion.gap_shift_fraction = o.gap_shift;
   if (o.ring_shift >= 0) cfg.refine.occlusion.ring_shift_fraction = o.ring_shift;
   if (o.ring_phases) cfg.refine.occlusion.ring_phase_count = true;
+  cfg.refine.coarse_levels_solve_weak_translation = o.coarse_lever_arm;
   o.gp_init.apply(cfg.initial_extrinsic);
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
@@ -248,6 +250,9 @@ const bool registered = galibr::tools::register_command(
        app.add_flag("--refine-ring-phases", o->ring_phases,
                     "Refinement: scale the ring-step shift by the line phases the accumulated scans sample "
                     "(OcclusionEdgeConfig::ring_phase_count)");
+       app.add_flag("--refine-coarse-lever-arm", o->coarse_lever_arm,
+                    "Refinement: the coarse levels solve GP-init's weak translation axes with its rotation held, "
+                    "instead of the rotation (RefineConfig::coarse_levels_solve_weak_translation)");
        galibr::tools::add_gpinit_options(app, o->gp_init);
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
