@@ -84,6 +84,7 @@ struct CalibrateOptions {
   double ring_shift = -1;
   bool ring_phases = false;
   bool coarse_lever_arm = false;
+  bool chronological_halves = false;
   galibr::tools::GpInitOptions gp_init;  // --motion-chord, --pointwise-ground, --joint-ground-rotation, --hold-scale
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
@@ -112,6 +113,7 @@ int run(const CalibrateOptions& o) {
   if (o.ring_shift >= 0) cfg.refine.occlusion.ring_shift_fraction = o.ring_shift;
   if (o.ring_phases) cfg.refine.occlusion.ring_phase_count = true;
   cfg.refine.coarse_levels_solve_weak_translation = o.coarse_lever_arm;
+  if (o.chronological_halves) cfg.refine.subset_split = galibr::refine::RefineConfig::SubsetSplit::kChronological;
   o.gp_init.apply(cfg.initial_extrinsic);
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
@@ -253,6 +255,9 @@ const bool registered = galibr::tools::register_command(
        app.add_flag("--refine-coarse-lever-arm", o->coarse_lever_arm,
                     "Refinement: the coarse levels solve GP-init's weak translation axes with its rotation held, "
                     "instead of the rotation (RefineConfig::coarse_levels_solve_weak_translation)");
+       app.add_flag("--refine-chronological-halves", o->chronological_halves,
+                    "Refinement: the subset check compares the first and second half of the run instead of the "
+                    "even and odd keyframes (RefineConfig::subset_split)");
        galibr::tools::add_gpinit_options(app, o->gp_init);
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
