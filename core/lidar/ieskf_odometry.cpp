@@ -89,6 +89,9 @@ void IeskfOdometry::reset() {
   p_.setZero();
   v_.setZero();
   w_.setZero();
+  dv_.setZero();
+  dw_.setZero();
+  a_.setZero();
   P_.setZero();
   result_ = OdometryResult{};
   voxel_ = config_.voxel_size;
@@ -197,7 +200,15 @@ void IeskfOdometry::propagate(double dt) {
 }
 
 int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
-                             const Eigen::Vector3f& w, bool full) {
+                             const Eigen::Vector3f& w, const Eigen::Vector3f& a, bool full) {
+  // Two instances, so that the constant-rate deskew (the default) runs the loop it always ran.
+  return a.squaredNorm() > 0.0f ? associate_points<true>(R, p, v_body, w, a, full)
+                                : associate_points<false>(R, p, v_body, w, a, full);
+}
+
+template <bool kAccel>
+int IeskfOdometry::associate_points(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body,
+                                    const Eigen::Vector3f& w, const Eigen::Vector3f& a, bool full) {
   const float reuse = static_cast<float>(config_.reassociate_shift * voxel_);
   const float reuse2 = reuse * reuse;
   const Eigen::Matrix3f Rf = R.cast<float>();
@@ -214,7 +225,9 @@ int IeskfOdometry::associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f
   for (std::size_t s = 0; s < source_.size(); ++s) {
     Match& m = matches_[s];
     const std::uint32_t i = source_[s];
-    const Eigen::Vector3f pb = deskew_point(raw_[i], tau_[i], v_body, w);
+    Eigen::Vector3f pb;
+    if constexpr (kAccel) pb = deskew_point(raw_[i], tau_[i], v_body, w, a);
+    else pb = deskew_point(raw_[i], tau_[i], v_body, w);
     m.body = pb;
     m.rotated = pb - v_body * tau_[i];
     const Eigen::Vector3f q = Rf * pb + pf;
@@ -302,6 +315,42 @@ void IeskfOdometry::accumulate(const Mat3& R, const Vec3& p, Mat6& A, Vec6& b, d
   rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
 }
 
+void IeskfOdometry::accumulate_sweep(const Mat3& R, const Vec3& p, const Vec9& dn_held, Mat15& A, Vec15& b,
+                                     double& rms_range2) const {
+  // As accumulate(), plus the rows of the sweep's deskew corrections n = [dv, dw, a]: the point is
+  // Exp(w tau + a tau^2 / 2) p_i + v tau, so (to first order in the sweep's rotation) d r / d dv =
+  // tau R^T n, d r / d dw = tau d r / d theta, d r / d a = (tau^2 / 2) d r / d theta. The held points
+  // were deskewed with the n of their association; dn_held (n now minus that) moves them to first order.
+  A.setZero();
+  b.setZero();
+  double wsum = 0, r2sum = 0;
+  const Eigen::Matrix3f Rf = R.cast<float>();
+  const Eigen::Vector3f pf = p.cast<float>();
+  const double c2 = robust_c_ * robust_c_;
+  for (std::size_t s = 0; s < source_.size(); ++s) {
+    const Match& m = matches_[s];
+    if (!m.valid) continue;
+    const Eigen::Vector3f q = Rf * m.body + pf;
+    const Vec3 n = m.normal.cast<double>();
+    const Vec3 prot = m.rotated.cast<double>();
+    const double t = static_cast<double>(tau_[source_[s]]);
+    Vec15 g;
+    g.head<3>() = prot.cross(R.transpose() * n);
+    g.segment<3>(3) = n;
+    g.segment<3>(6) = t * (R.transpose() * n);
+    g.segment<3>(9) = t * g.head<3>();
+    g.tail<3>() = (0.5 * t * t) * g.head<3>();
+    const double r = static_cast<double>(m.normal.dot(q) + m.d) + g.tail<9>().dot(dn_held);
+    const double wt = 1.0 / (1.0 + r * r / c2);
+    A.selfadjointView<Eigen::Upper>().rankUpdate(g, wt);
+    b += (wt * r) * g;
+    wsum += wt;
+    r2sum += wt * prot.squaredNorm();
+  }
+  A = A.selfadjointView<Eigen::Upper>();
+  rms_range2 = wsum > 0 ? r2sum / wsum : 1.0;
+}
+
 double IeskfOdometry::residual_scale(const Mat3& R, const Vec3& p) {
   if (!config_.adaptive_robust_scale) return config_.robust_scale;
   residual_scratch_.clear();
@@ -364,6 +413,35 @@ int IeskfOdometry::analyse_degeneracy(const Mat6& A, double L) {
   return weak;
 }
 
+IeskfOdometry::Vec12 IeskfOdometry::sweep_step(const Mat12& P0inv, const Vec12& dx, double inv_s2) {
+  // State [dtheta, dp, dv, dw | n]: the filter's prior, n's independent zero-mean prior, the scan on
+  // the pose and n rows (A15_, b15_ from accumulate_sweep). Updates n; returns the filter state's step.
+  const auto inv2 = [](double s) { return 1.0 / (s * s); };
+  Vec9 prior_n;
+  prior_n << Vec3::Constant(inv2(config_.deskew_velocity_sigma)), Vec3::Constant(inv2(config_.deskew_rate_sigma)),
+      Vec3::Constant(inv2(config_.deskew_accel_sigma));
+  S21_.setZero();
+  S21_.topLeftCorner<12, 12>() = P0inv;
+  S21_.bottomRightCorner<9, 9>().diagonal() = prior_n;
+  S21_.topLeftCorner<6, 6>() += A15_.topLeftCorner<6, 6>() * inv_s2;
+  S21_.topRightCorner<6, 9>() += A15_.topRightCorner<6, 9>() * inv_s2;
+  S21_.bottomLeftCorner<9, 6>() += A15_.bottomLeftCorner<9, 6>() * inv_s2;
+  S21_.bottomRightCorner<9, 9>() += A15_.bottomRightCorner<9, 9>() * inv_s2;
+  Vec9 n;
+  n << dv_, dw_, a_;
+  Vec21 g;
+  g.head<12>() = P0inv * dx;
+  g.tail<9>() = n.cwiseProduct(prior_n);
+  g.head<6>() += b15_.head<6>() * inv_s2;
+  g.tail<9>() += b15_.tail<9>() * inv_s2;
+  const Vec21 step = -S21_.ldlt().solve(g);
+  dv_ += step.segment<3>(12);
+  dw_ += step.segment<3>(15);
+  a_ += step.tail<3>();
+  sweep_solved_ = true;
+  return step.head<12>();
+}
+
 void IeskfOdometry::update() {
   const Mat3 R0 = R_;
   const Vec3 p0 = p_, v0 = v_, w0 = w_;
@@ -387,15 +465,29 @@ void IeskfOdometry::update() {
   // kept so through the Gauss-Newton steps (re-deskewing inside them feeds each pose step back through
   // the p-v correlation into the points, which converges slowly or not at all under a gait's wobble);
   // a re-association re-deskews them with the updated twist.
-  Eigen::Vector3f v_body = Eigen::Vector3f::Zero(), wf = Eigen::Vector3f::Zero();
+  Eigen::Vector3f v_body = Eigen::Vector3f::Zero(), wf = Eigen::Vector3f::Zero(), af = Eigen::Vector3f::Zero();
+  // Within-sweep motion (OdometryConfig::deskew_within_sweep): the sweep's deskew corrections
+  // n = [dv (LiDAR frame), dw, a], zero-mean priors, solved with the pose and dropped after the scan.
+  const bool sweep = config_.deskew && config_.deskew_within_sweep;
+  dv_.setZero();
+  dw_.setZero();
+  a_.setZero();
+  n_assoc_.setZero();
+  sweep_solved_ = false;
   for (int it = 0; it < max_it; ++it) {
     fresh = false;
     if (need_assoc) {
       if (config_.deskew) {
         v_body = (R_.transpose() * v_).cast<float>();
         wf = w_.cast<float>();
+        if (sweep) {
+          v_body += dv_.cast<float>();
+          wf += dw_.cast<float>();
+          af = a_.cast<float>();
+          n_assoc_ << dv_, dw_, a_;
+        }
       }
-      result_.matched_points = associate(R_, p_, v_body, wf, associations == 0);
+      result_.matched_points = associate(R_, p_, v_body, wf, af, associations == 0);
       robust_c_ = residual_scale(R_, p_);
       ++associations;
       result_.associations = associations;
@@ -419,13 +511,25 @@ void IeskfOdometry::update() {
       p_ = p0;
       v_ = v0;
       w_ = w0;
+      dv_.setZero();
+      dw_.setZero();
+      a_.setZero();
       S = P0inv;
+      sweep_solved_ = false;
       break;
     }
     Mat6 A;
     Vec6 b;
     double rms2 = 1.0;
-    accumulate(R_, p_, A, b, rms2);
+    if (sweep) {
+      Vec9 n_now;
+      n_now << dv_, dw_, a_;
+      accumulate_sweep(R_, p_, n_now - n_assoc_, A15_, b15_, rms2);
+      A = A15_.topLeftCorner<6, 6>();
+      b = b15_.head<6>();
+    } else {
+      accumulate(R_, p_, A, b, rms2);
+    }
     // Degeneracy analysis, per block (see OdometryConfig::degeneracy_*).
     const double L = std::sqrt(std::max(rms2, 1e-6));
     const int weak = analyse_degeneracy(A, L);
@@ -448,11 +552,16 @@ void IeskfOdometry::update() {
     dx.segment<3>(3) = p_ - p0;
     dx.segment<3>(6) = v_ - v0;
     dx.segment<3>(9) = w_ - w0;
-    S = P0inv;
-    S.topLeftCorner<6, 6>() += A * inv_s2;
-    Vec12 g = P0inv * dx;
-    g.head<6>() += b * inv_s2;
-    const Vec12 step = -S.ldlt().solve(g);
+    Vec12 step;
+    if (sweep) {
+      step = sweep_step(P0inv, dx, inv_s2);
+    } else {
+      S = P0inv;
+      S.topLeftCorner<6, 6>() += A * inv_s2;
+      Vec12 g = P0inv * dx;
+      g.head<6>() += b * inv_s2;
+      step = -S.ldlt().solve(g);
+    }
     R_ = R_ * so3_exp(step.segment<3>(0));
     p_ += step.segment<3>(3);
     v_ += step.segment<3>(6);
@@ -467,7 +576,12 @@ void IeskfOdometry::update() {
       need_assoc = true;
     }
   }
-  P_ = S.ldlt().solve(Mat12::Identity());
+  if (sweep && sweep_solved_) {
+    // n is this sweep's only: the filter keeps the state's marginal covariance.
+    P_ = S21_.ldlt().solve(Mat21::Identity()).topLeftCorner<12, 12>();
+  } else {
+    P_ = S.ldlt().solve(Mat12::Identity());
+  }
   P_ = 0.5 * (P_ + P_.transpose());
   R_ = geometry::nearest_rotation(R_);
 }
@@ -550,9 +664,18 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
 
   // Deskew the whole cloud with the final twist.
   deskewed_.resize(raw_.size());
-  const Eigen::Vector3f v_final = config_.deskew ? Eigen::Vector3f((R_.transpose() * v_).cast<float>()) : Eigen::Vector3f::Zero();
-  const Eigen::Vector3f w_final = config_.deskew ? Eigen::Vector3f(w_.cast<float>()) : Eigen::Vector3f::Zero();
-  deskew(raw_.data(), tau_.data(), raw_.size(), v_final, w_final, deskewed_.data());
+  Eigen::Vector3f v_final = config_.deskew ? Eigen::Vector3f((R_.transpose() * v_).cast<float>()) : Eigen::Vector3f::Zero();
+  Eigen::Vector3f w_final = config_.deskew ? Eigen::Vector3f(w_.cast<float>()) : Eigen::Vector3f::Zero();
+  Eigen::Vector3f a_final = Eigen::Vector3f::Zero();
+  if (config_.deskew && config_.deskew_within_sweep) {
+    v_final += dv_.cast<float>();
+    w_final += dw_.cast<float>();
+    a_final = a_.cast<float>();
+  }
+  if (a_final.squaredNorm() > 0.0f)
+    deskew(raw_.data(), tau_.data(), raw_.size(), v_final, w_final, a_final, deskewed_.data());
+  else
+    deskew(raw_.data(), tau_.data(), raw_.size(), v_final, w_final, deskewed_.data());
   insert_map();
 
   last_stamp_ns_ = result_.stamp_ns;
@@ -561,6 +684,9 @@ const OdometryResult& IeskfOdometry::process(const LidarScan& scan) {
   result_.T_world_lidar.translation() = p_;
   result_.velocity_world = v_;
   result_.angular_velocity = w_;
+  result_.deskew_velocity = dv_;
+  result_.deskew_rate = dw_;
+  result_.angular_acceleration = a_;
   result_.pose_covariance = P_.topLeftCorner<6, 6>();
   result_.map_voxels = map_.size();
   return result_;

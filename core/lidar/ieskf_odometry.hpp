@@ -90,6 +90,20 @@ struct OdometryConfig {
   // Deskew the sweep with the filter's twist (constant velocity over the sweep). false: points are
   // taken as measured at the reference time (the sweep middle).
   bool deskew = true;
+  // Within-sweep motion. The constant twist bends a sweep whose motion changes within it (a trotting
+  // robot: the gait's roll/pitch rate changes by 20-30 deg/s between sweeps, and the filter's rate,
+  // fixed by the attitudes of the scans before, lags the sweep's own); the bent cloud tilts that scan's
+  // pose (sim quadrupeds: a gait-phase attitude error of 0.05-0.37 deg RMS). true: each scan also
+  // estimates, with its pose, corrections of its own deskew: the velocity dv (LiDAR frame) and rate dw,
+  // and a constant angular acceleration a over the sweep (deskew Exp((w + dw) tau + a tau^2 / 2) p +
+  // (v + dv) tau). They have zero-mean priors with the sigmas below (physical scales: a gait's
+  // angular acceleration is 4-8 rad/s^2 RMS), are observed by the scan's own bending against the
+  // map, and are not carried to the next scan (the gait phase moves on; the filter's v and w are
+  // left to the motion model as before). README "LiDAR GP-init".
+  bool deskew_within_sweep = false;
+  double deskew_velocity_sigma = 0.1;  // m/s
+  double deskew_rate_sigma = 0.2;      // rad/s
+  double deskew_accel_sigma = 10.0;    // rad/s^2
   // Gauss-Newton steps per scan over all associations (4x on the first three updates). 10 ran out
   // on 56-58 of 60 quadruped scans (the iterate then stopped 2-7 deg off; README "LiDAR GP-init");
   // with the adaptive robust scale a quadruped_forest scan takes 14 on average; 20 still left some
@@ -138,6 +152,11 @@ struct OdometryResult {
   Isometry3 T_world_lidar = Isometry3::Identity();
   Vec3 velocity_world = Vec3::Zero();
   Vec3 angular_velocity = Vec3::Zero();  // LiDAR frame
+  // The sweep's own deskew corrections (OdometryConfig::deskew_within_sweep; zero when off): the deskew
+  // used velocity_world + R deskew_velocity, angular_velocity + deskew_rate and angular_acceleration.
+  Vec3 deskew_velocity = Vec3::Zero();      // LiDAR frame
+  Vec3 deskew_rate = Vec3::Zero();          // LiDAR frame
+  Vec3 angular_acceleration = Vec3::Zero();  // LiDAR frame
   Eigen::Matrix<double, 6, 6> pose_covariance = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp]
   bool first_scan = false;
   bool converged = false;
@@ -184,15 +203,29 @@ class IeskfOdometry {
   using Vec12 = Eigen::Matrix<double, 12, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Vec9 = Eigen::Matrix<double, 9, 1>;
+  using Mat15 = Eigen::Matrix<double, 15, 15>;
+  using Vec15 = Eigen::Matrix<double, 15, 1>;
+  using Mat21 = Eigen::Matrix<double, 21, 21>;
+  using Vec21 = Eigen::Matrix<double, 21, 1>;
 
   void load_points(const LidarScan& scan);
   void choose_voxel_size();
   void choose_line_spacing();
   void propagate(double dt);
-  int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w, bool full);
+  int associate(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
+                const Eigen::Vector3f& a, bool full);
+  template <bool kAccel>
+  int associate_points(const Mat3& R, const Vec3& p, const Eigen::Vector3f& v_body, const Eigen::Vector3f& w,
+                       const Eigen::Vector3f& a, bool full);
   // Both use the points as deskewed by the latest associate() (Match::body, Match::rotated).
   void accumulate(const Mat3& R, const Vec3& p, Mat6& A, Vec6& b, double& rms_range2) const;
+  // With the sweep's deskew corrections n (deskew_within_sweep): rows [dtheta, dp, n]; dn_held = n - the
+  // n of the latest association (the held points move by its first-order effect).
+  void accumulate_sweep(const Mat3& R, const Vec3& p, const Vec9& dn_held, Mat15& A, Vec15& b, double& rms_range2) const;
   double residual_scale(const Mat3& R, const Vec3& p);
+  // One Gauss-Newton step with the sweep's deskew corrections (deskew_within_sweep).
+  Vec12 sweep_step(const Mat12& P0inv, const Vec12& dx, double inv_s2);
   void update();
   int analyse_degeneracy(const Mat6& A, double L);  // fills result_'s degeneracy fields; weak count
   void insert_map();
@@ -211,6 +244,13 @@ class IeskfOdometry {
   // State.
   Mat3 R_ = Mat3::Identity();
   Vec3 p_ = Vec3::Zero(), v_ = Vec3::Zero(), w_ = Vec3::Zero();
+  // This sweep's deskew corrections (deskew_within_sweep), not propagated.
+  Vec3 dv_ = Vec3::Zero(), dw_ = Vec3::Zero(), a_ = Vec3::Zero();
+  Vec9 n_assoc_ = Vec9::Zero();  // the corrections the held points were deskewed with
+  Mat15 A15_ = Mat15::Zero();    // the scan's information on [pose, corrections]
+  Vec15 b15_ = Vec15::Zero();
+  Mat21 S21_ = Mat21::Zero();    // the step's information matrix (for the covariance)
+  bool sweep_solved_ = false;
   Mat12 P_ = Mat12::Identity();
 
   // Per-scan buffers (preallocated).

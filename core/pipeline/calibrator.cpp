@@ -775,7 +775,7 @@ Calibrator::~Calibrator() = default;
 void Calibrator::add_scan(const LidarScan& scan) {
   if (impl_->done) return;
   impl_->touch();
-  if (!impl_->lidar) impl_->lidar = std::make_unique<gpinit::LidarFrontend>();
+  if (!impl_->lidar) impl_->lidar = std::make_unique<gpinit::LidarFrontend>(impl_->cfg.lidar);
   const gpinit::LidarFrameResult& r = impl_->lidar->process(scan);
   impl_->add_sample(make_lidar_sample(*impl_->lidar, r, impl_->cfg.pipeline));
 }

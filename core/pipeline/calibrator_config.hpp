@@ -6,6 +6,7 @@
 #include "core/gpinit/camera_ground.hpp"
 #include "core/gpinit/ground_corridor.hpp"
 #include "core/gpinit/initial_extrinsic.hpp"
+#include "core/gpinit/lidar_frontend.hpp"
 #include "core/refine/edge_refiner.hpp"
 
 namespace galibr {
@@ -76,7 +77,8 @@ struct CalibratorConfig {
   GpInitGateConfig gpinit_gates;
   CalibratorPipelineConfig pipeline;
   refine::RefineConfig refine;
-  // LiDAR stage configs (core/lidar, D) are added here when they land.
+  // The LiDAR front end (odometry, ground, window) that add_scan() runs.
+  gpinit::LidarFrontendConfig lidar;
 };
 
 }  // namespace galibr

@@ -235,7 +235,26 @@ void BM_DownsampleSimOs0_128(benchmark::State& state) {
   downsample(state, scans);
 }
 
+// The opt-in within-sweep deskew (OdometryConfig::deskew_within_sweep): its cost on the same scans.
+gpinit::LidarFrontendConfig within_sweep_config() {
+  gpinit::LidarFrontendConfig c;
+  c.odometry.deskew_within_sweep = true;
+  return c;
+}
+void BM_FrontendWithinSweepKittiHdl64(benchmark::State& state) {
+  static const auto scans = kitti_scans();
+  gpinit::LidarFrontend front(within_sweep_config());
+  run(state, scans, front);
+}
+void BM_FrontendWithinSweepSimOs0_128(benchmark::State& state) {
+  static const auto scans = os0_scans();
+  gpinit::LidarFrontend front(within_sweep_config());
+  run(state, scans, front);
+}
+
 BENCHMARK(BM_FrontendKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_FrontendWithinSweepKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
+BENCHMARK(BM_FrontendWithinSweepSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_FrontendSimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometryKittiHdl64)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_OdometrySimOs0_128)->Unit(benchmark::kMillisecond)->Iterations(60);

@@ -317,5 +317,54 @@ TEST(LidarOdometryKitti, DISABLED_StandingCarHoldsStill) {
   EXPECT_LT((hi - lo).maxCoeff(), 0.01) << "box " << (hi - lo).transpose();
 }
 
+// The same gait with the within-sweep deskew (OdometryConfig::deskew_within_sweep): the sweep's
+// angular acceleration (2 deg at 2 Hz: 6.3 rad/s^2 peak) is estimated by each scan, and the per-scan
+// attitude error, which the constant twist leaves (it bends the sweep), falls.
+TEST(LidarOdometry, WithinSweepDeskewFollowsTheGait) {
+  const test::Scene scene = test::make_yard_scene(5);
+  const test::SpinningLidar lidar = wide_fov_lidar();
+  struct Figures {
+    double attitude_rms_deg = 0, accel_corr = 0;
+  };
+  const auto run = [&](bool within) {
+    lidar::OdometryConfig cfg;
+    cfg.deskew_within_sweep = within;
+    lidar::IeskfOdometry odo(cfg);
+    std::mt19937 rng(3);
+    Isometry3 T0 = Isometry3::Identity();
+    double e2 = 0, ea = 0, aa = 0, tt = 0;
+    int n = 0;
+    for (int k = 0; k < 50; ++k) {
+      const LidarScan scan = test::simulate_scan(scene, lidar, gait_pose, k * lidar.period_s, static_cast<std::uint32_t>(k), &rng);
+      const auto& r = odo.process(scan);
+      const double tref = static_cast<double>(r.stamp_ns) * 1e-9;
+      if (k == 0) T0 = gait_pose(tref);
+      if (k < 5) continue;  // the first scans converge from an unknown velocity
+      const Isometry3 err = (T0.inverse() * gait_pose(tref)).inverse() * r.T_world_lidar;
+      e2 += std::pow(rad2deg(Eigen::AngleAxisd(err.linear()).angle()), 2);
+      // Truth angular acceleration at the sweep middle (LiDAR frame), by a central difference.
+      const double h = 0.005;
+      const Mat3 Rm = gait_pose(tref).linear();
+      const Vec3 a = (geometry::so3_log(Rm.transpose() * gait_pose(tref - h).linear()) +
+                      geometry::so3_log(Rm.transpose() * gait_pose(tref + h).linear())) / (h * h);
+      ea += r.angular_acceleration.dot(a);
+      aa += r.angular_acceleration.squaredNorm();
+      tt += a.squaredNorm();
+      ++n;
+    }
+    Figures f;
+    f.attitude_rms_deg = std::sqrt(e2 / n);
+    f.accel_corr = aa > 0 ? ea / std::sqrt(aa * tt) : 0.0;
+    return f;
+  };
+  const Figures constant = run(false), within = run(true);
+  std::printf("gait, per-scan attitude error RMS: constant twist %.3f deg, within-sweep %.3f deg; estimated vs "
+              "true angular acceleration: cosine %.2f\n", constant.attitude_rms_deg, within.attitude_rms_deg,
+              within.accel_corr);
+  EXPECT_LT(within.attitude_rms_deg, 0.7 * constant.attitude_rms_deg);
+  EXPECT_GT(within.accel_corr, 0.5);
+}
+
 }  // namespace
+
 }  // namespace galibr

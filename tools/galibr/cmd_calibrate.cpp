@@ -87,6 +87,7 @@ struct CalibrateOptions {
   double scale_chord = -1;
   bool lever_arm_from_wobble = false;
   double local_radius = -1;
+  bool within_sweep = false;
   bool unsolved_sigma_from_data = false;
 };
 
@@ -114,6 +115,7 @@ int run(const CalibrateOptions& o) {
   if (o.scale_chord >= 0) cfg.pipeline.scale_chord_s = o.scale_chord;
   if (o.lever_arm_from_wobble) cfg.initial_extrinsic.lever_arm_from_turns = false;
   if (o.local_radius > 0) cfg.initial_extrinsic.local_radius_m = o.local_radius;
+  cfg.lidar.odometry.deskew_within_sweep = o.within_sweep;
   if (o.unsolved_sigma_from_data) cfg.initial_extrinsic.unsolved_variance_is_prior = false;
   if (o.refine_keyframes > 0) cfg.pipeline.max_refine_keyframes = o.refine_keyframes;
   galibr::Calibrator cal(cfg, seq->intrinsics());
@@ -252,6 +254,9 @@ const bool registered = galibr::tools::register_command(
        app.add_option("--scale-chord", o->scale_chord,
                       "Metric camera scale: median LiDAR/SfM ratio over keyframe chords of at least this "
                       "duration (s) (pipeline.scale_chord_s; < 0 = default, 0 = consecutive keyframes)");
+       app.add_flag("--deskew-within-sweep", o->within_sweep,
+                    "LiDAR odometry: each scan also estimates its own deskew corrections and angular acceleration "
+                    "(OdometryConfig::deskew_within_sweep)");
        app.add_option("--local-radius", o->local_radius, "A/B: GP-init local LiDAR ground radius (m; default 1)");
        app.add_flag("--lever-arm-from-wobble", o->lever_arm_from_wobble,
                     "GP-init diagnostic: lever-arm directions solved from every rotation, gait/terrain wobble "

@@ -25,6 +25,7 @@ struct OdometryArgs {
   std::string output;
   std::string truth;
   std::string reference;
+  std::string twist_output;
   int max_scans = -1;
   double voxel = 0;
   double source_voxel_factor = lidar::OdometryConfig{}.source_voxel_factor;
@@ -53,6 +54,12 @@ int run_odometry(const OdometryArgs& a) {
   cfg.deskew = !a.no_deskew;
   lidar::IeskfOdometry odo(cfg);
   std::vector<Isometry3> poses;
+  std::ofstream twist;
+  if (!a.twist_output.empty()) {
+    twist.open(a.twist_output);
+    if (!twist) throw std::runtime_error("cannot write " + a.twist_output);
+    twist << "# scan stamp_ns wx wy wz (rad/s, LiDAR frame) vx vy vz (m/s, world) ax ay az (rad/s^2, the sweep's angular acceleration, --deskew-within-sweep)\n";
+  }
   std::vector<double> ms;
   int degenerate = 0;
   double iterations = 0, associations = 0, searches = 0;
@@ -63,6 +70,14 @@ int run_odometry(const OdometryArgs& a) {
     const auto t1 = std::chrono::steady_clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     poses.push_back(r.T_world_lidar);
+    if (twist.is_open()) {
+      char line[320];
+      std::snprintf(line, sizeof line, "%zu %lld %.6f %.6f %.6f %.6f %.6f %.6f %.5f %.5f %.5f\n", i,
+                    static_cast<long long>(r.stamp_ns), r.angular_velocity.x(), r.angular_velocity.y(),
+                    r.angular_velocity.z(), r.velocity_world.x(), r.velocity_world.y(), r.velocity_world.z(),
+                    r.angular_acceleration.x(), r.angular_acceleration.y(), r.angular_acceleration.z());
+      twist << line;
+    }
     degenerate += r.degenerate;
     iterations += r.iterations;
     associations += r.associations;
@@ -132,6 +147,8 @@ static const bool registered = register_command({
           ->allow_extra_args(false)
           ->delimiter(',')
           ->check(CLI::PositiveNumber);
+      app.add_option("--twist-output", a->twist_output,
+                     "per-scan twist file (scan, stamp_ns, angular rate in the LiDAR frame, velocity in the world frame)");
       app.add_option("--max-scans", a->max_scans, "process at most this many scans");
       app.add_option("--voxel", a->voxel, "map voxel size in m (0 = automatic from the first scan)");
       app.add_option("--source-voxel-factor", a->source_voxel_factor,

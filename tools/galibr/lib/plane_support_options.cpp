@@ -7,6 +7,7 @@ void PlaneSupportOptions::apply(lidar::OdometryConfig& cfg) const {
   cfg.plane_neighbours = plane_neighbours;
   cfg.plane_max_error = plane_max_error;
   cfg.plane_max_error_per_voxel = plane_max_error_per_voxel;
+  cfg.deskew_within_sweep = within_sweep;
 }
 
 void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o) {
@@ -23,6 +24,9 @@ void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o) {
                  "plane supports must span this fraction of the scan-line spacing (0 = off; "
                  "OdometryConfig::plane_min_line_span)")
       ->check(CLI::Range(0.0, 4.0));
+  app.add_flag("--deskew-within-sweep", o.within_sweep,
+               "each scan also estimates its own deskew velocity / rate corrections and angular acceleration "
+               "(OdometryConfig::deskew_within_sweep)");
 }
 
 }  // namespace galibr::tools

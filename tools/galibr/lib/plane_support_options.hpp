@@ -12,10 +12,11 @@ struct PlaneSupportOptions {
   int plane_neighbours = lidar::OdometryConfig{}.plane_neighbours;
   double plane_max_error = lidar::OdometryConfig{}.plane_max_error;
   double plane_max_error_per_voxel = lidar::OdometryConfig{}.plane_max_error_per_voxel;
+  bool within_sweep = lidar::OdometryConfig{}.deskew_within_sweep;
   void apply(lidar::OdometryConfig& cfg) const;
 };
 
-// --plane-neighbours, --plane-max-error, --plane-max-error-per-voxel, --line-span.
+// --plane-neighbours, --plane-max-error, --plane-max-error-per-voxel, --line-span, --deskew-within-sweep.
 void add_plane_support_options(CLI::App& app, PlaneSupportOptions& o);
 
 }  // namespace galibr::tools
