@@ -91,16 +91,21 @@ TEST(LidarFrontend, NoHeapAllocationPerScanAfterWarmUp) {
   empty.stamp_ns = scans.back().stamp_ns + 100000000;
   empty.frame_id = 14;
   scans.push_back(empty);
-  gpinit::LidarFrontend front;
-  for (int k = 0; k < 3; ++k) front.process(scans[k]);
-  std::int64_t allocations = 0;
-  for (std::size_t k = 3; k < scans.size(); ++k) {
-    test::AllocCountScope scope;
-    front.process(scans[k]);
-    allocations += scope.allocations();
+  // The defaults and the opt-in within-sweep deskew (its joint solve is fixed-size).
+  for (const bool within_sweep : {false, true}) {
+    gpinit::LidarFrontendConfig cfg;
+    cfg.odometry.deskew_within_sweep = within_sweep;
+    gpinit::LidarFrontend front(cfg);
+    for (int k = 0; k < 3; ++k) front.process(scans[k]);
+    std::int64_t allocations = 0;
+    for (std::size_t k = 3; k < scans.size(); ++k) {
+      test::AllocCountScope scope;
+      front.process(scans[k]);
+      allocations += scope.allocations();
+    }
+    EXPECT_EQ(allocations, 0) << "within_sweep " << within_sweep;
+    EXPECT_GT(front.memory_bytes(), 0u);
   }
-  EXPECT_EQ(allocations, 0);
-  EXPECT_GT(front.memory_bytes(), 0u);
 }
 
 
