@@ -601,6 +601,41 @@ InitialExtrinsic solve_initial_extrinsic(const std::vector<GpKeyframe>& kfs, con
       if (model_rows_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_rows_h);
       if (model_pw_h > 0) out.sigma[1] = std::hypot(out.sigma[1], model_pw_h);
     }
+    // Two rotation-model terms the formal covariance does not hold (shared by all keyframes):
+    //  - elevation (reported only): the mean elevation of the camera's step directions over its own
+    //    ground normal minus the LiDAR's over its own (rigid sensors agree on it under any extrinsic),
+    //    a rotation about the axis across the travel (LiDAR up x travel); it also holds the camera
+    //    plane's tilt on curved ground (sim car_rural 6: 0.85 deg for a 0.18 deg error), too wide;
+    //  - models: the joint solve's rotation against the alternation's (Wahba) rotation.
+    Vec3 nl_loc = Vec3::Zero(), nc_sum = Vec3::Zero(), vl_sum = Vec3::Zero();
+    for (int k = 0; k < n; ++k)
+      if (out.plane_kept[k]) { nl_loc += n_loc[k]; nc_sum += kfs[k].n_c; }
+    double elev_sum = 0;
+    int elev_cnt = 0;
+    if (nl_loc.norm() > 0 && nc_sum.norm() > 0) {
+      nl_loc.normalize();
+      nc_sum.normalize();
+      for (const auto& mo : motions) {
+        if (!mo.kept) continue;
+        RelativeMotion m = mo.m;
+        m.p_c *= scale;
+        const DirectionPair p = motion_direction_pair(m, t_l_c, sig_v);
+        elev_sum += std::asin(std::clamp(p.to.dot(nc_sum), -1.0, 1.0)) - std::asin(std::clamp(p.from.dot(nl_loc), -1.0, 1.0));
+        vl_sum += p.from;
+        ++elev_cnt;
+      }
+    }
+    const double model_elev = elev_cnt >= 3 ? elev_sum / elev_cnt : 0;
+    const Vec3 across_l = nl_loc.cross(vl_sum);
+    const Vec3 elev_axis = across_l.norm() > 0 ? Vec3(R * across_l.normalized()) : Vec3::Zero();
+    const Vec3 model_rot = joint.ok ? Vec3(geometry::so3_log(R * R_rows.transpose())) : Vec3::Zero();
+    out.quality["gpinit_model_elevation_deg"] = geometry::rad2deg(model_elev);
+    for (int i = 0; i < 3; ++i) {
+      out.quality["gpinit_model_elevation_axis_" + std::to_string(i)] = elev_axis[i];
+      out.quality["gpinit_model_rotation_" + std::to_string(i) + "_deg"] = geometry::rad2deg(model_rot[i]);
+    }
+    if (cfg.sigma_model_rotation)
+      for (int i = 0; i < 3; ++i) out.sigma[3 + i] = std::hypot(out.sigma[3 + i], model_rot[i]);
     std::string bad;
     char buf[160];
     if (rms_n > cfg.max_normal_rms_rad) {

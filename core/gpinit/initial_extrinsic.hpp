@@ -111,6 +111,11 @@ struct InitialExtrinsicConfig {
   // 7.1 cm error); sigma_y > 5 cm 5 -> 12 runs; with --stage refine all 55 runs and KITTI end
   // identical; KITTI sigma_y 3.04 -> 3.43 cm (README "Camera GP-init").
   bool sigma_model_height = true;
+  // Add the joint solve's rotation minus the alternation's (quality gpinit_model_rotation_*_deg,
+  // camera axes) in quadrature to the rotation sigmas (the pitch bias of the SfM step directions
+  // moves the two apart; quality gpinit_model_elevation_deg is reported, not added). The estimate
+  // is unchanged. Opt-in (README "Camera GP-init").
+  bool sigma_model_rotation = false;
 };
 
 struct InitialExtrinsic {

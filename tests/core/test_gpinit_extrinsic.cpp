@@ -186,6 +186,31 @@ TEST(GpinitInitialExtrinsic, SigmaModelHeightAddsTheOtherGroundModelsOnlyToHeigh
   EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
 }
 
+TEST(GpinitInitialExtrinsic, SigmaModelRotationAddsTheTwoRotationModelsOnlyToRotation) {
+  const Isometry3 T_c_l = make_T_camera_lidar(Vec3(-1, 2, -3), Vec3(0.3, -0.08, -0.25));
+  std::mt19937 rng(12);
+  const auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng, 0.02);
+  InitialExtrinsicConfig without;
+  const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, without);
+  InitialExtrinsicConfig with;
+  with.sigma_model_rotation = true;
+  const InitialExtrinsic r1 = solve_initial_extrinsic(kfs, with);
+  ASSERT_TRUE(r0.ok) << r0.reason;
+  ASSERT_TRUE(r1.ok) << r1.reason;
+  ASSERT_EQ(r0.quality.at("gpinit_joint_lever_arm"), 1);
+  double largest = 0;
+  for (int i = 0; i < 3; ++i) largest = std::max(largest, std::abs(r0.quality.at("gpinit_model_rotation_" + std::to_string(i) + "_deg")));
+  EXPECT_GT(largest, 1e-6);  // the noisy drive moves the joint solve off the alternation's rotation
+  for (int i = 0; i < 3; ++i) {
+    const double m = deg2rad(r0.quality.at("gpinit_model_rotation_" + std::to_string(i) + "_deg"));
+    // One rigid, noise-only solution: the joint and the alternation's rotation agree within 0.05 deg.
+    EXPECT_LT(std::abs(m), deg2rad(0.05)) << i;
+    EXPECT_NEAR(r1.sigma[3 + i], std::hypot(r0.sigma[3 + i], m), 1e-12) << i;
+    EXPECT_DOUBLE_EQ(r1.sigma[i], r0.sigma[i]) << i;
+  }
+  EXPECT_TRUE(r1.T_camera_lidar.isApprox(r0.T_camera_lidar));
+}
+
 TEST(GpinitInitialExtrinsic, RowsFollowingTheRotationKeepAStraightDriveHeight) {
   const StraightDrive d = straight_drive(4, 0.0);
   InitialExtrinsicConfig cfg;

@@ -29,6 +29,7 @@ TEST(GpInitOptions, NoOptionKeepsTheDefaults) {
   EXPECT_EQ(c.pointwise_ground_rows, d.pointwise_ground_rows);
   EXPECT_EQ(c.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
   EXPECT_EQ(c.sigma_model_height, d.sigma_model_height);
+  EXPECT_EQ(c.sigma_model_rotation, d.sigma_model_rotation);
 }
 
 TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
@@ -42,6 +43,10 @@ TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
   EXPECT_NE(rf.ground_rows_follow_rotation, d.ground_rows_follow_rotation);
   EXPECT_EQ(rf.pointwise_ground_rows, d.pointwise_ground_rows);
   EXPECT_EQ(rf.sigma_model_height, d.sigma_model_height);
+  EXPECT_EQ(pw.sigma_model_rotation, d.sigma_model_rotation);
+  const auto smr = parsed({"--sigma-model-rotation"});
+  EXPECT_NE(smr.sigma_model_rotation, d.sigma_model_rotation);
+  EXPECT_EQ(smr.sigma_model_height, d.sigma_model_height);
   const auto sm = parsed({"--no-sigma-model-height"});
   EXPECT_NE(sm.sigma_model_height, d.sigma_model_height);
   EXPECT_EQ(sm.pointwise_ground_rows, d.pointwise_ground_rows);
