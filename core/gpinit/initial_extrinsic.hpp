@@ -114,8 +114,11 @@ struct InitialExtrinsicConfig {
   // Add the joint solve's rotation minus the alternation's (quality gpinit_model_rotation_*_deg,
   // camera axes) in quadrature to the rotation sigmas (the pitch bias of the SfM step directions
   // moves the two apart; quality gpinit_model_elevation_deg is reported, not added). The estimate
-  // is unchanged. Opt-in (README "Camera GP-init").
-  bool sigma_model_rotation = false;
+  // is unchanged. Thirteenth session, `galibr calibrate --stage gp-init` over 61 sims (12 of the
+  // lead's unseen seeds 21-22): |err| / sigma about camera x > 3 in 10 -> 1 runs, > 2 in 21 -> 7,
+  // median sigma 0.051 -> 0.086 deg; KITTI sigma about camera y 0.137 -> 0.352 deg (error 0.356);
+  // --stage refine identical on KITTI + 11 sims (README "Camera GP-init").
+  bool sigma_model_rotation = true;
 };
 
 struct InitialExtrinsic {

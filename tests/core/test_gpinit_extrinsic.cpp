@@ -191,6 +191,7 @@ TEST(GpinitInitialExtrinsic, SigmaModelRotationAddsTheTwoRotationModelsOnlyToRot
   std::mt19937 rng(12);
   const auto kfs = synthetic_drive(T_c_l, deg2rad(8), 45, rng, 0.02);
   InitialExtrinsicConfig without;
+  without.sigma_model_rotation = false;
   const InitialExtrinsic r0 = solve_initial_extrinsic(kfs, without);
   InitialExtrinsicConfig with;
   with.sigma_model_rotation = true;

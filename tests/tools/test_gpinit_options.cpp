@@ -44,7 +44,7 @@ TEST(GpInitOptions, EachSwitchSetsItsOwnField) {
   EXPECT_EQ(rf.pointwise_ground_rows, d.pointwise_ground_rows);
   EXPECT_EQ(rf.sigma_model_height, d.sigma_model_height);
   EXPECT_EQ(pw.sigma_model_rotation, d.sigma_model_rotation);
-  const auto smr = parsed({"--sigma-model-rotation"});
+  const auto smr = parsed({"--no-sigma-model-rotation"});
   EXPECT_NE(smr.sigma_model_rotation, d.sigma_model_rotation);
   EXPECT_EQ(smr.sigma_model_height, d.sigma_model_height);
   const auto sm = parsed({"--no-sigma-model-height"});

@@ -7,7 +7,7 @@ void GpInitOptions::apply(gpinit::InitialExtrinsicConfig& cfg) const {
   if (pointwise_ground) cfg.pointwise_ground_rows = true;
   if (rows_follow_rotation) cfg.ground_rows_follow_rotation = true;
   if (no_sigma_model_height) cfg.sigma_model_height = false;
-  if (sigma_model_rotation) cfg.sigma_model_rotation = true;
+  if (no_sigma_model_rotation) cfg.sigma_model_rotation = false;
 }
 
 void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
@@ -20,8 +20,8 @@ void add_gpinit_options(CLI::App& app, GpInitOptions& o) {
                "A/B: GP-init's joint solve relinearises its ground rows at its own rotation (rows do not drive it)");
   app.add_flag("--no-sigma-model-height", o.no_sigma_model_height,
                "GP-init's height sigma without the other ground models' height differences (formal only)");
-  app.add_flag("--sigma-model-rotation", o.sigma_model_rotation,
-               "GP-init's rotation sigma with the rotation-model terms (step-direction elevation, joint vs alternation)");
+  app.add_flag("--no-sigma-model-rotation", o.no_sigma_model_rotation,
+               "GP-init's rotation sigma without the joint-vs-alternation rotation difference (formal only)");
 }
 
 }  // namespace galibr::tools

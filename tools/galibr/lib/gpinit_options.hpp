@@ -12,7 +12,7 @@ struct GpInitOptions {
   bool pointwise_ground = false;
   bool rows_follow_rotation = false;
   bool no_sigma_model_height = false;
-  bool sigma_model_rotation = false;
+  bool no_sigma_model_rotation = false;
   void apply(gpinit::InitialExtrinsicConfig& cfg) const;
 };
 
