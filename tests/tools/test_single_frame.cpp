@@ -34,5 +34,23 @@ TEST(SingleFrameShared, NoWrongAnswerIsReportedConvergedOnAnotherRig) {
   }
 }
 
+// --levels: one error per level run. The first level (30 px) is rotation-only, a left perturbation
+// exp(w) * T: the error E = T * T_ref^-1 is rotated, so its translation keeps its length.
+TEST(SingleFrameShared, LevelErrorsFollowTheLevels) {
+  GALIBR_REQUIRE_SHARED("single_frames_pjlab");
+  SingleFrameOptions o;
+  o.starts = 1;
+  o.perturb_m = 0.05;
+  o.perturb_deg = 1.0;
+  o.levels = true;
+  const auto frame = drivers::read_opencalib_frame(test::shared_data() / "single_frames_pjlab" / "auto_calib/data");
+  const SingleFrameStart s = refine_single_frame(frame, o).starts.at(0);
+  ASSERT_EQ(s.level_errors.size(), s.result.level_stats.size());
+  ASSERT_GE(s.level_errors.size(), 2u);
+  EXPECT_NEAR(s.level_errors[0].translation.norm(), s.start_error.translation.norm(), 1e-9);
+  EXPECT_GT(s.level_errors[0].rpy.norm(), 0);
+  EXPECT_LT((s.level_errors.back().translation - s.refined_error.translation).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace galibr::tools

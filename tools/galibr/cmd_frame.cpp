@@ -1,4 +1,4 @@
-// `galibr frame DIR [--starts N --perturb-m M --perturb-deg D] [--overlay out.png]`: the edge
+// `galibr frame DIR [--starts N --perturb-m M --perturb-deg D] [--levels] [--overlay out.png]`: the edge
 // refinement on ONE LiDAR + camera frame of another rig (PJLab OpenCalib sample layouts, see
 // drivers/opencalib), started from N displaced copies of the authors' reference extrinsic. A single
 // frame has no motion, so GP-init cannot run and the refiner's halves gate has no halves: this
@@ -64,6 +64,13 @@ int run_frame(const FrameArgs& a) {
     print_error("  -> refined", s.refined_error);
     std::printf("  %d matches, %.2f px RMS; %s (%s)\n     %s\n", s.result.figures.inliers, s.result.figures.residual_px,
                 to_string(s.result.status), to_string(s.result.reason_code), s.result.reason.c_str());
+    for (std::size_t l = 0; a.options.levels && l < s.result.level_stats.size(); ++l) {
+      const refine::LevelStats& ls = s.result.level_stats[l];
+      std::printf("     level %2.0f px: %5d edge points, %5d matches, %5.2f px RMS, %2d iterations", ls.radius_px,
+                  ls.edge_points, ls.matches, ls.rms_px, ls.iterations);
+      if (l < s.level_errors.size()) print_error(";", s.level_errors[l]);
+      std::printf("\n");
+    }
     for (int k = 0; k < 3; ++k) {
       abs_start[k].push_back(100 * std::abs(s.start_error.translation(k)));
       abs_refined[k].push_back(100 * std::abs(s.refined_error.translation(k)));
@@ -112,6 +119,7 @@ const bool registered = register_command(
        app.add_option("--perturb-deg", a->options.perturb_deg, "rotation of each start off the reference (deg)")
            ->check(CLI::Range(0.0, 20.0));
        app.add_option("--seed", a->options.seed, "random directions of the starts");
+       app.add_flag("--levels", a->options.levels, "per coarse-to-fine level: radius, edge points, matches, RMS, error");
        app.add_option("--overlay", a->overlay, "PNG: the cloud at start 1, refined from it, and at the reference");
        app.add_option("--max-width", a->max_width, "overlay panels at most this wide (px)")->check(CLI::Range(160, 8192));
        return [a] { return run_frame(*a); };

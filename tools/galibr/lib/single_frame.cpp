@@ -80,6 +80,14 @@ SingleFrameReport refine_single_frame(const drivers::OpenCalibFrame& frame, cons
     s.result = refine::refine_extrinsic(rc, frame.intrinsics, kfs, s.T_start);
     s.start_error = geometry::extrinsic_error(s.T_start, T_ref);
     s.refined_error = geometry::extrinsic_error(s.result.T_camera_lidar, T_ref);
+    // The levels run in sequence from the start, so the first k levels alone end where level k did.
+    for (std::size_t k = 1; options.levels && k <= rc.search_radii_px.size(); ++k) {
+      refine::RefineConfig rk = rc;
+      rk.search_radii_px.resize(k);
+      const refine::RefineResult rr = k == rc.search_radii_px.size() ? s.result
+                                                                      : refine::refine_extrinsic(rk, frame.intrinsics, kfs, s.T_start);
+      s.level_errors.push_back(geometry::extrinsic_error(rr.T_camera_lidar, T_ref));
+    }
     rep.starts.push_back(std::move(s));
   }
   return rep;

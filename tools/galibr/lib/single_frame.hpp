@@ -18,12 +18,14 @@ struct SingleFrameOptions {
   double perturb_m = 0.05;    // each start: this translation ...
   double perturb_deg = 1.0;   // ... and this rotation off the reference, in random directions
   unsigned seed = 1;
+  bool levels = false;  // also the estimate's error after each coarse-to-fine level (one rerun per level)
 };
 
 struct SingleFrameStart {
   Isometry3 T_start = Isometry3::Identity();
   geometry::ExtrinsicError start_error, refined_error;
   refine::RefineResult result;
+  std::vector<geometry::ExtrinsicError> level_errors;  // after each level (options.levels), else empty
 };
 
 struct SingleFrameReport {
