@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -18,17 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 std::vector<fs::path> files_matching(const fs::path& dir, const std::vector<std::string>& tails) {
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
     const std::string name = e.path().filename().string();
     for (const auto& t : tails)
-      if (ends_with(name, t)) out.push_back(e.path());
+      if (name.ends_with(t)) out.push_back(e.path());
   }
   std::sort(out.begin(), out.end());
   return out;
